@@ -73,6 +73,8 @@ pub struct Bend {
     /// Height of each beam's crossing of the mid-line above the bar's bottom
     /// edge, at construction (m); NaN for beams off the interface.
     pub y_interface: Vec<f64>,
+    /// Length of the Voronoi edge each beam crosses (m): its section S/t.
+    pub edge_length: Vec<f64>,
     /// Number of interface (breakable) beams.
     pub interface_beams: usize,
     /// Broken interface beams so far.
@@ -94,6 +96,17 @@ pub struct Bend {
     pub max_time: f64,
     pub stop_force_fraction: f64,
     pub speed: f64,
+    /// Depth L_c of the bar (m).
+    pub depth: f64,
+    /// The interface beams ordered by `y_interface`, bottom (tensile edge)
+    /// first: the order that defines the crack tip (EXPERIMENTS.md A4).
+    pub interface_order: Vec<u32>,
+    /// Position in `interface_order` of the crack tip, the first intact beam
+    /// from the bottom (`interface_order.len()` once all are broken).
+    pub tip: usize,
+    /// The step at which the crack tip first lay at or above half the depth
+    /// (the moment of the profiles of EXPERIMENTS.md A5, A6).
+    pub half_height_step: Option<u64>,
 }
 
 /// Normal damping rate of a linear spring–dashpot with restitution `e`.
@@ -233,9 +246,16 @@ impl Bend {
         solid.params.dt = dt;
         solid.params.beam_damping = 2.0 * cfg.damping.beam_damping_ratio / omega_max;
         let interface_beams = solid.breakable_beams().len();
+        let mut interface_order = solid.breakable_beams().to_vec();
+        interface_order.sort_by(|&a, &b| {
+            y_interface[a as usize]
+                .total_cmp(&y_interface[b as usize])
+                .then(a.cmp(&b))
+        });
         Ok(Bend {
             solid,
             y_interface,
+            edge_length: tessellation.edges.iter().map(|e| e.length).collect(),
             interface_beams,
             broken: 0,
             peak_force: 0.0,
@@ -249,6 +269,10 @@ impl Bend {
             max_time: cfg.run.max_time,
             stop_force_fraction: cfg.run.stop_force_fraction,
             speed: p.velocity,
+            depth,
+            interface_order,
+            tip: 0,
+            half_height_step: None,
         })
     }
 
@@ -262,6 +286,9 @@ impl Bend {
         self.broken += events.len();
         self.max_breaks_per_step = self.max_breaks_per_step.max(events.len());
         self.break_times.extend(events.iter().map(|e| e.time));
+        if !events.is_empty() {
+            self.advance_tip();
+        }
         let force = self.plate_force();
         if force > self.peak_force {
             self.peak_force = force;
@@ -270,6 +297,37 @@ impl Bend {
             self.broken_at_peak = self.broken;
         }
         Ok(())
+    }
+
+    /// Moves the crack tip past the broken beams and records the step at
+    /// which it first reaches half the depth.
+    fn advance_tip(&mut self) {
+        let intact = &self.solid.beams.intact;
+        while self.tip < self.interface_order.len()
+            && !intact[self.interface_order[self.tip] as usize]
+        {
+            self.tip += 1;
+        }
+        if self.half_height_step.is_none()
+            && self
+                .crack_tip_height()
+                .is_none_or(|y| y >= 0.5 * self.depth)
+        {
+            self.half_height_step = Some(self.solid.step);
+        }
+    }
+
+    /// Height of the crack tip (the lowest intact interface beam) above the
+    /// bottom edge (m); `None` once the bar is cut through.
+    pub fn crack_tip_height(&self) -> Option<f64> {
+        self.interface_order
+            .get(self.tip)
+            .map(|&k| self.y_interface[k as usize])
+    }
+
+    /// True in the step at which the crack tip first reached half the depth.
+    pub fn tip_reached_half_height_now(&self) -> bool {
+        self.half_height_step == Some(self.solid.step)
     }
 
     /// The force of the bar on the loading plate, upward positive (N): F(t).
@@ -306,5 +364,55 @@ impl Bend {
         } else {
             None
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The crack tip is the lowest intact interface beam (EXPERIMENTS.md A4),
+    /// whatever the order in which the beams break; the half-height moment is
+    /// the first step with the tip at or above L_c/2.
+    #[test]
+    fn crack_tip_is_the_lowest_intact_interface_beam() {
+        let mut cfg = BendConfig::default();
+        cfg.bar.length_cells = 24;
+        cfg.bar.depth_cells = 10;
+        let mut bend = Bend::new(&cfg).unwrap();
+        let order = bend.interface_order.clone();
+        let heights: Vec<f64> = order
+            .iter()
+            .map(|&k| bend.y_interface[k as usize])
+            .collect();
+        assert!(heights.len() >= 10 && heights.windows(2).all(|w| w[0] <= w[1]));
+        assert_eq!(bend.crack_tip_height(), Some(heights[0]));
+
+        // A break above the tip leaves the tip where it is.
+        bend.solid.beams.intact[order[3] as usize] = false;
+        bend.advance_tip();
+        assert_eq!(bend.crack_tip_height(), Some(heights[0]));
+        // Breaking the three below it moves the tip past all four.
+        for &k in &order[..3] {
+            bend.solid.beams.intact[k as usize] = false;
+        }
+        bend.advance_tip();
+        assert_eq!(bend.crack_tip_height(), Some(heights[4]));
+        assert_eq!(bend.half_height_step, None);
+
+        let half = heights.iter().position(|&y| y >= 0.5 * bend.depth).unwrap();
+        for &k in &order[..half] {
+            bend.solid.beams.intact[k as usize] = false;
+        }
+        bend.advance_tip();
+        assert_eq!(bend.crack_tip_height(), Some(heights[half]));
+        assert_eq!(bend.half_height_step, Some(bend.solid.step));
+        assert!(bend.tip_reached_half_height_now());
+
+        for &k in &order {
+            bend.solid.beams.intact[k as usize] = false;
+        }
+        bend.advance_tip();
+        assert_eq!(bend.crack_tip_height(), None);
     }
 }

@@ -40,6 +40,21 @@ pub const BREAKS_HEADER: &[&str] = &[
     "energy",
     "y_interface",
 ];
+/// One row per interface beam, bottom first: the order of the crack tip.
+pub const INTERFACE_HEADER: &[&str] = &[
+    "beam",
+    "y_interface",
+    "x_mid",
+    "y_mid",
+    "edge_length",
+    "strain_threshold",
+    "theta_threshold",
+];
+/// The interface beams at the moment the crack tip reaches half height.
+pub const HALF_HEIGHT_HEADER: &[&str] =
+    &["beam", "y_interface", "intact", "strain", "axial_stress"];
+/// Every beam at the moment the crack tip reaches half height.
+pub const STRESS_MAP_HEADER: &[&str] = &["x", "y", "axial_stress", "intact"];
 pub const TIMESERIES_HEADER: &[&str] = &[
     "step",
     "time",
@@ -172,6 +187,78 @@ fn snapshot(
     Ok(())
 }
 
+/// Reference midpoint of every beam (m, x from the bar's left end, y from its
+/// bottom edge).
+fn beam_midpoints(bend: &Bend) -> Vec<[f64; 2]> {
+    let x = &bend.solid.polygons.translation.x;
+    bend.solid
+        .beams
+        .ends
+        .iter()
+        .map(|&[i, j]| {
+            let m = 0.5 * (x[i as usize] + x[j as usize]);
+            [m.x, m.y]
+        })
+        .collect()
+}
+
+/// `interface.csv`: the interface beams ordered by height (EXPERIMENTS.md A4).
+fn write_interface(bend: &Bend, midpoints: &[[f64; 2]], dir: &RunDir) -> Result<(), Failure> {
+    let b = &bend.solid.beams;
+    let mut table = CsvTable::create(&dir.path("interface.csv"), INTERFACE_HEADER)?;
+    for &k in &bend.interface_order {
+        let k = k as usize;
+        table.row(&[
+            Field::U64(k as u64),
+            Field::F64(bend.y_interface[k]),
+            Field::F64(midpoints[k][0]),
+            Field::F64(midpoints[k][1]),
+            Field::F64(bend.edge_length[k]),
+            Field::F64(b.strain_threshold[k]),
+            Field::F64(b.theta_threshold[k]),
+        ])?;
+    }
+    table.finish()?;
+    Ok(())
+}
+
+/// `half_height.csv` and `stress_map.csv`: beam strains and axial stresses
+/// E·ε (tension positive) when the crack tip first reaches half the depth
+/// (EXPERIMENTS.md A5, A6).
+fn write_half_height(
+    bend: &Bend,
+    youngs_modulus: f64,
+    midpoints: &[[f64; 2]],
+    dir: &RunDir,
+) -> Result<(), Failure> {
+    let b = &bend.solid.beams;
+    let mut table = CsvTable::create(&dir.path("half_height.csv"), HALF_HEIGHT_HEADER)?;
+    for &k in &bend.interface_order {
+        let k = k as usize;
+        let strain = if b.intact[k] { b.state[k].strain } else { 0.0 };
+        table.row(&[
+            Field::U64(k as u64),
+            Field::F64(bend.y_interface[k]),
+            Field::Bool(b.intact[k]),
+            Field::F64(strain),
+            Field::F64(youngs_modulus * strain),
+        ])?;
+    }
+    table.finish()?;
+    let mut map = CsvTable::create(&dir.path("stress_map.csv"), STRESS_MAP_HEADER)?;
+    for (k, m) in midpoints.iter().enumerate() {
+        let strain = if b.intact[k] { b.state[k].strain } else { 0.0 };
+        map.row(&[
+            Field::F64(m[0]),
+            Field::F64(m[1]),
+            Field::F64(youngs_modulus * strain),
+            Field::Bool(b.intact[k]),
+        ])?;
+    }
+    map.finish()?;
+    Ok(())
+}
+
 fn timeseries_row(bend: &Bend, table: &mut CsvTable) -> Result<(), Failure> {
     table.row(&[
         Field::U64(bend.solid.step),
@@ -211,6 +298,8 @@ pub fn execute(
         u64::MAX
     };
 
+    let midpoints = beam_midpoints(&bend);
+    write_interface(&bend, &midpoints, dir)?;
     let mut breaks = CsvTable::create(&dir.path("breaks.csv"), BREAKS_HEADER)?;
     let mut series = CsvTable::create(&dir.path("timeseries.csv"), TIMESERIES_HEADER)?;
     let vtk_dir = dir.subdir("vtk")?;
@@ -240,6 +329,9 @@ pub fn execute(
             let mut fields = break_fields(e).to_vec();
             fields.push(Field::F64(bend.y_interface[e.beam as usize]));
             breaks.row(&fields)?;
+        }
+        if bend.tip_reached_half_height_now() {
+            write_half_height(&bend, cfg.material.beam_youngs_modulus, &midpoints, dir)?;
         }
         let step = bend.solid.step;
         stop = bend.stop_reason();
@@ -283,7 +375,7 @@ pub fn execute(
         stop.map_or("interrupted", StopReason::as_str)
     };
     let t_corr = cfg.output.burst_correlation_steps * dt;
-    let summary = json!({
+    let mut summary = json!({
         "shatter_version": version,
         "experiment": "bend",
         "seed": cfg.seed,
@@ -324,6 +416,14 @@ pub fn execute(
             "G. Timár, PhD thesis, University of Debrecen (2012)"
         ],
     });
+    // The bar and the crack tip at half height (EXPERIMENTS.md A4–A6).
+    summary["limit"] = json!(cfg.breaking.limit);
+    summary["weibull_shape"] = json!(cfg.breaking.weibull_shape);
+    summary["cell_size"] = json!(cfg.bar.cell_size);
+    summary["length"] = json!(cfg.bar.length_cells as f64 * cfg.bar.cell_size);
+    summary["depth"] = json!(bend.depth);
+    summary["half_height_step"] = json!(bend.half_height_step);
+    summary["half_height_time"] = json!(bend.half_height_step.map(|s| s as f64 * dt));
     write_json(&dir.path("summary.json"), &summary)?;
     Ok(summary)
 }

@@ -53,6 +53,7 @@ fn breaks_do_not_depend_on_the_thread_count() {
     for file in [
         "config.toml",
         "summary.json",
+        "interface.csv",
         "vtk/polygons.pvd",
         "vtk/beams.pvd",
         "vtk/polygons_000000.vtu",
