@@ -147,7 +147,20 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Failure>
         .map_err(|e| Failure::run(format!("cannot start the thread pool: {e}")))
 }
 
+/// Rust ignores SIGPIPE, so printing into a closed pipe (`shatter … | head`)
+/// panics; restore the default action so the process ends quietly like other
+/// Unix tools.
+fn restore_default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first in `main`, before any thread exists; SIG_DFL is a
+    // valid action for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    restore_default_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Impact(args) => impact_run::run(&args),
