@@ -11,7 +11,7 @@
 
 use serde::Serialize;
 use shatter_stats::collapse::{CollapseForm, CollapseOptions, Curve, collapse_with};
-use shatter_stats::fit::fit_power_law_cutoff;
+use shatter_stats::fit::{fit_power_law_cutoff, fit_power_law_least_squares};
 use shatter_stats::histogram::log_binned_density;
 
 use crate::error::AnalysisError;
@@ -94,11 +94,15 @@ pub struct MassDistributionRow {
     pub single_particle_mass: f64,
     /// ⟨m⟩ = ⟨M₂/M₁⟩ of B2 (kg).
     pub mean_mass: f64,
-    /// τ of p(m) = a m^(−τ) exp(−m/m₀) (NaN if the fit failed).
+    /// Which form was fitted: `cutoff` (a m^(−τ) exp(−m/m₀)), `power_law`
+    /// (a m^(−τ), when the bins show no cutoff: fitted 1/m₀ ≤ 0), or empty
+    /// if neither could be fitted.
+    pub fit: String,
+    /// τ of the fitted form (NaN if no fit).
     pub tau: f64,
     /// Its standard error.
     pub tau_err: f64,
-    /// m₀ (kg).
+    /// m₀ (kg; +inf for the plain power law).
     pub m0: f64,
     /// Its standard error (kg).
     pub m0_err: f64,
@@ -228,6 +232,7 @@ pub fn mass_distribution(
             },
             single_particle_mass: MeanSe::of(&single).mean,
             mean_mass: mean_m,
+            fit: String::new(),
             tau: f64::NAN,
             tau_err: f64::NAN,
             m0: f64::NAN,
@@ -269,6 +274,12 @@ pub fn mass_distribution(
                     let (tau, tau_err) = fit.get("tau").unwrap_or((f64::NAN, f64::NAN));
                     let (m0, m0_err) = fit.get("x0").unwrap_or((f64::NAN, f64::NAN));
                     (row.tau, row.tau_err, row.m0, row.m0_err) = (tau, tau_err, m0, m0_err);
+                    row.fit = "cutoff".into();
+                } else if let Ok(fit) = fit_power_law_least_squares(&x, &y, Some(&s)) {
+                    // No cutoff within the fitted bins (m₀ beyond them).
+                    let (tau, tau_err) = fit.get("tau").unwrap_or((f64::NAN, f64::NAN));
+                    (row.tau, row.tau_err, row.m0, row.m0_err) = (tau, tau_err, f64::INFINITY, 0.0);
+                    row.fit = "power_law".into();
                 }
             }
             let nonempty: Vec<&MassBinRow> = point_bins.iter().filter(|b| b.count > 0).collect();
