@@ -3,15 +3,12 @@
 //! constant speed, breaking only along the weak interface (the beams that cross
 //! the vertical mid-line).
 //!
-//! Not done yet:
-//! - the measurements of EXPERIMENTS.md A1–A6 beyond the run's own numbers
-//!   (peak force, damage before the peak, burst count): burst size/duration/
-//!   waiting-time distributions with the spatial filter, crack-tip jumps and
-//!   nucleations, damage profile, stress field and maps (the `analyze` side);
-//! - the thesis-size campaign (200 × 100 cells, several m, many seeds) and the
-//!   calibration of v₀ and the damping against the source constraints
-//!   (≤ 1 break per step after the peak, > 10⁶ steps of breaking);
-//! - tests of the bar's stiffness against beam theory and of the wave speed;
+//! The run records what the crackling-noise measurements (EXPERIMENTS.md
+//! A1–A6, in `shatter-analysis`) need: the loading curve, every break with its
+//! height on the interface, the interface beams ordered by height, and the beam
+//! stresses at the moment the crack tip first reaches half the depth.
+//!
+//! Open:
 //! - energy bookkeeping of the contact and damping dissipation (the time series
 //!   reports the kinetic energy and the beams' elastic energy only);
 //! - in the stretching limit the last beams at the top are compressed and, under
