@@ -82,8 +82,8 @@ pub struct Bend {
     pub peak_time: f64,
     pub peak_step: u64,
     pub broken_at_peak: usize,
-    /// Times of all breaks, in order.
-    pub break_times: Vec<f64>,
+    /// Steps of all breaks, in order (one entry per break).
+    pub break_steps: Vec<u64>,
     /// The most breaks in one step (the source asks for at most 1 after the
     /// peak, PARAMETERS.md: loading speed).
     pub max_breaks_per_step: usize,
@@ -116,14 +116,20 @@ pub fn damping_rate(restitution: f64, omega0: f64) -> f64 {
     2.0 * l * omega0 / (std::f64::consts::PI.powi(2) + l * l).sqrt()
 }
 
-/// Number of bursts among break times in ascending order: consecutive breaks
-/// closer than `t_corr` belong to one burst (EXPERIMENTS.md A3, without the
-/// spatial filter).
-pub fn count_bursts(times: &[f64], t_corr: f64) -> usize {
-    if times.is_empty() {
+/// Number of bursts among the steps of the breaks, in ascending order:
+/// consecutive breaks closer in time than t_corr = `correlation_steps`·dt
+/// belong to one burst, so a gap of exactly t_corr starts a new one
+/// (EXPERIMENTS.md A3, without the spatial filter; the same rule as
+/// `shatter analyze bend-bursts`). Counted in steps, so no rounding of times
+/// can move a break across the boundary.
+pub fn count_bursts(break_steps: &[u64], correlation_steps: f64) -> usize {
+    if break_steps.is_empty() {
         return 0;
     }
-    1 + times.windows(2).filter(|w| w[1] - w[0] > t_corr).count()
+    1 + break_steps
+        .windows(2)
+        .filter(|w| (w[1] - w[0]) as f64 >= correlation_steps)
+        .count()
 }
 
 /// The square plate of side `side` centred at `centre`.
@@ -259,7 +265,7 @@ impl Bend {
             peak_time: 0.0,
             peak_step: 0,
             broken_at_peak: 0,
-            break_times: Vec::new(),
+            break_steps: Vec::new(),
             max_breaks_per_step: 0,
             dt,
             omega_max,
@@ -282,7 +288,7 @@ impl Bend {
         let events = self.solid.events();
         self.broken += events.len();
         self.max_breaks_per_step = self.max_breaks_per_step.max(events.len());
-        self.break_times.extend(events.iter().map(|e| e.time));
+        self.break_steps.extend(events.iter().map(|e| e.step));
         if !events.is_empty() {
             self.advance_tip();
         }

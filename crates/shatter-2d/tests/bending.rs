@@ -146,6 +146,8 @@ fn break_events_do_not_depend_on_the_thread_count() {
 
 #[test]
 fn bursts_group_breaks_closer_than_the_correlation_time() {
-    assert_eq!(count_bursts(&[], 1.0), 0);
-    assert_eq!(count_bursts(&[0.0, 0.5, 1.4, 3.0, 3.9, 10.0], 1.0), 3);
+    assert_eq!(count_bursts(&[], 10.0), 0);
+    // Bursts {0, 5, 14}, {30, 39, 39} (two breaks in one step), {49} (a gap
+    // of exactly t_corr starts a new burst), {109}.
+    assert_eq!(count_bursts(&[0, 5, 14, 30, 39, 39, 49, 109], 10.0), 4);
 }

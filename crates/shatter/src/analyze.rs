@@ -1,4 +1,5 @@
-//! `shatter analyze`: the measurements of EXPERIMENTS.md part B from run
+//! `shatter analyze`: the measurements of EXPERIMENTS.md parts A (`shatter
+//! bend` runs), B (`shatter impact` runs) and D (`shatter fbm` runs) from run
 //! directories and campaigns, as tidy CSV tables, PNG + SVG plots and the key
 //! numbers on the terminal. All the work is in `shatter-analysis`; this is the
 //! command line over it.
@@ -14,6 +15,10 @@ use shatter_analysis::{
 };
 
 use crate::Failure;
+use shatter_analysis::BendOptions;
+
+/// Part A: the `bend-*` measurements.
+mod bend;
 
 use shatter_analysis::fbm::{
     AvalancheOptions as FbmAvalancheOptions, fbm_avalanches, fbm_damage, load_fbm_runs,
@@ -23,6 +28,40 @@ use shatter_analysis::fbm::{
 /// Which measurement to make.
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Measurement {
+    /// A1: F(t)/F_max against t/t_peak of every `shatter bend` run and the mean
+    /// per (limit, m); F_max, t_peak and t_tot (time of the last break).
+    /// Tables a1_force*.csv, plot a1_force.
+    BendForce,
+    /// A2: damage before the peak D against the Weibull m per limit (mean and
+    /// standard error over runs), fit D(m) = B + A m^(-mu) (needs 4 values of m).
+    /// Tables a2_damage*.csv, plot a2_damage.
+    BendDamage,
+    /// A3: bursts (breaks closer than t_corr; h/Delta > 2 l_p dropped, see
+    /// --burst-spread, --t-corr-steps, --waiting-after-filter): P(size),
+    /// P(duration), P(waiting time) per (limit, m), discrete MLE exponents with
+    /// bootstrap CI, the collapse P(x) = mean^beta f(x/mean^alpha) over m, and
+    /// fits of a x^(-tau) exp(-(x/b)^delta). Tables a3_*.csv, plots a3_bursts,
+    /// a3_burst_collapse.
+    BendBursts,
+    /// A4: crack tip (first intact interface beam from the bottom) and process
+    /// zone after every break; crack-tip jumps l_CTJ (whole run) and nucleations
+    /// l_nucl (tip within --tip-window of the depth), their distributions, fits
+    /// a l^(-gamma) + c exp(-l/b) and l^(-kappa). Needs interface.csv.
+    /// Tables a4_*.csv, plot a4_crack.
+    BendCrack,
+    /// A5: damage profile d(r) ahead of the tip when it passes half height,
+    /// replayed from breaks.csv (checked against half_height.csv), pooled per
+    /// (limit, m) in bins of --profile-bin l_p; fit r^(-rho) exp(-r/r0).
+    /// Tables a5_*.csv, plot a5_damage_profile.
+    BendProfile,
+    /// A6: mean axial stress of the intact interface beams against the distance
+    /// ahead of the tip at half height (half_height.csv), fit
+    /// r^(-omega) exp(-(r/r0)^theta) over the tensile zone; stress map of the bar
+    /// (stress_map.csv) on cells of --map-cell l_p, drawn as a heat map.
+    /// Tables a6_*.csv, plots a6_stress_profile, a6_stress_map.
+    BendStress,
+    /// Every measurement of part A (A1-A6) the bend runs allow.
+    BendAll,
     /// B1: <M_max/M_tot> and <M_2nd/M_tot> versus v0 per R.
     OrderParameter,
     /// B2: <m> = <M2/M1> versus v0 per R, and v_c(R) at its maximum.
@@ -50,7 +89,7 @@ pub enum Measurement {
 /// Arguments of `shatter analyze`.
 #[derive(Args, Debug, Clone)]
 pub struct AnalyzeArgs {
-    /// The measurement (EXPERIMENTS.md parts B and D).
+    /// The measurement (EXPERIMENTS.md parts A, B and D).
     #[arg(value_enum)]
     pub measurement: Measurement,
     /// Campaign directories and/or run directories (or directories of run directories).
@@ -71,7 +110,8 @@ pub struct AnalyzeArgs {
     /// Poisson ratio nu_s of the sample for B7.
     #[arg(long, default_value_t = SampleElasticity::default().poisson_ratio)]
     pub sample_poisson: f64,
-    /// Logarithmic bins per decade of the mass distribution (B4).
+    /// Logarithmic bins per decade of the mass distribution (B4), the burst
+    /// distributions (A3) and the jump and nucleation lengths (A4).
     #[arg(long, default_value_t = 5.0)]
     pub bins_per_decade: f64,
     /// Time bin of dD/dt (s) for B5 (default: 1/100 of the longest run).
@@ -83,12 +123,36 @@ pub struct AnalyzeArgs {
     /// D1: near failure means a trigger load >= FRACTION of the peak load sigma_c.
     #[arg(long, value_name = "FRACTION", default_value_t = FbmAvalancheOptions::default().near_failure)]
     pub near_failure: f64,
-    /// D1: bootstrap replicas of the power-law exponent interval.
+    /// D1, A3, A4: bootstrap replicas of the power-law exponent interval.
     #[arg(long, default_value_t = FbmAvalancheOptions::default().exponent.bootstrap.replicas)]
     pub powerlaw_replicas: usize,
+    /// A3: correlation time t_corr of bursts in time steps dt, for every run
+    /// (default: each run's own, summary t_corr / dt, i.e. output.burst_correlation_steps).
+    #[arg(long, value_name = "STEPS")]
+    pub t_corr_steps: Option<f64>,
+    /// A3: spatial filter, bursts with h/Delta above this many cell sizes l_p are
+    /// dropped as coincidences (h = sum of |y_k - y_(k+1)| over the burst).
+    #[arg(long, value_name = "L_P", default_value_t = BendOptions::default().max_spread_per_break)]
+    pub burst_spread: f64,
+    /// A3: waiting times between the kept bursts only (default: between all
+    /// detected bursts, before the spatial filter: a dropped burst still ends a
+    /// quiet period).
+    #[arg(long)]
+    pub waiting_after_filter: bool,
+    /// A4: p(l_nucl) counts nucleations while the tip lies within LO,HI of the
+    /// bar depth (fractions).
+    #[arg(long, value_name = "LO,HI", value_delimiter = ',',
+          default_values_t = [BendOptions::default().tip_window.0, BendOptions::default().tip_window.1])]
+    pub tip_window: Vec<f64>,
+    /// A5, A6: width of the bins of the distance r ahead of the tip, in l_p.
+    #[arg(long, value_name = "L_P", default_value_t = BendOptions::default().profile_bin)]
+    pub profile_bin: f64,
+    /// A6: side of the square cells of the stress map, in l_p.
+    #[arg(long, value_name = "L_P", default_value_t = BendOptions::default().map_cell)]
+    pub map_cell: f64,
 }
 
-fn fail(e: AnalysisError) -> Failure {
+pub(crate) fn fail(e: AnalysisError) -> Failure {
     match e {
         AnalysisError::NotARun { .. } => Failure::input(e.to_string()),
         AnalysisError::Io { ref source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
@@ -120,7 +184,11 @@ fn check_args(args: &AnalyzeArgs) -> Result<(), Failure> {
 }
 
 /// Writes a table and reports it.
-fn table<T: serde::Serialize>(out: &Path, name: &str, rows: &[T]) -> Result<(), Failure> {
+pub(crate) fn table<T: serde::Serialize>(
+    out: &Path,
+    name: &str,
+    rows: &[T],
+) -> Result<(), Failure> {
     let path = out.join(format!("{name}.csv"));
     write_csv(&path, rows).map_err(fail)?;
     println!("  table  {}", path.display());
@@ -128,7 +196,7 @@ fn table<T: serde::Serialize>(out: &Path, name: &str, rows: &[T]) -> Result<(), 
 }
 
 /// Draws a figure and reports it.
-fn figure(out: &Path, name: &str, figure: &Figure) -> Result<(), Failure> {
+pub(crate) fn figure(out: &Path, name: &str, figure: &Figure) -> Result<(), Failure> {
     let [png, svg] = shatter_analysis::save(figure, &out.join(name)).map_err(fail)?;
     println!(
         "  plot   {} (+ {})",
@@ -138,7 +206,7 @@ fn figure(out: &Path, name: &str, figure: &Figure) -> Result<(), Failure> {
     Ok(())
 }
 
-fn pm(value: f64, err: f64) -> String {
+pub(crate) fn pm(value: f64, err: f64) -> String {
     if err.is_finite() {
         format!("{value:.4} ± {err:.2e}")
     } else {
@@ -310,13 +378,17 @@ fn b4(s: &mut Shared, args: &AnalyzeArgs, out: &Path) -> Result<(), Failure> {
         vc.map_or("unknown".into(), |v| format!("{v:.4} m/s"))
     );
     for p in result.points.iter().filter(|p| p.fragments > 0) {
+        let cutoff = match p.fit.as_str() {
+            "cutoff" => format!("m0 = {:.3e} kg", p.m0),
+            "power_law" => "no cutoff in the fitted bins (plain power law)".into(),
+            _ => "no fit".into(),
+        };
         println!(
-            "  v0 = {:.4}: {} fragments, {:.3} single-particle; tau = {}, m0 = {:.3e} kg",
+            "  v0 = {:.4}: {} fragments, {:.3} single-particle; tau = {}, {cutoff}",
             p.velocity,
             p.fragments,
             p.single_particle_fraction,
             pm(p.tau, p.tau_err),
-            p.m0
         );
     }
     match (&result.collapse, &result.collapse_error) {
@@ -494,6 +566,12 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
     if matches!(m, FbmAvalanches | FbmDamage) {
         return fbm(args);
     }
+    if matches!(
+        m,
+        BendForce | BendDamage | BendBursts | BendCrack | BendProfile | BendStress | BendAll
+    ) {
+        return bend::run(args);
+    }
     // v_c from B2 needs the fragments unless given
     let needs_vc = matches!(m, MassDistribution | DamageRate | TotalDamage) && args.vc.is_none();
     let contents = Contents {
@@ -536,7 +614,10 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
             b6(s, args, &out, &alphas)
         }
         Elastic => b7(s, args, &out),
-        FbmAvalanches | FbmDamage => unreachable!("handled before the impact runs are read"),
+        FbmAvalanches | FbmDamage | BendForce | BendDamage | BendBursts | BendCrack
+        | BendProfile | BendStress | BendAll => {
+            unreachable!("handled before the impact runs are read")
+        }
         All => {
             // a measurement the runs do not allow is reported and skipped
             let mut skipped = Vec::new();

@@ -3,6 +3,10 @@
 //! Exit codes: 0 success, 1 a run failed (unstable, I/O), 2 bad input
 //! (config, arguments, output directory), 130 interrupted.
 
+// The doc comments of the clap arguments are the `--help` texts, where
+// placeholders such as `runs/<name>` are meant literally, not as HTML.
+#![allow(rustdoc::invalid_html_tags)]
+
 mod analyze;
 mod bench;
 mod bend_run;
