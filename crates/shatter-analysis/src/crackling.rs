@@ -139,10 +139,11 @@ pub fn detect_bursts(breaks: &[InterfaceBreak], options: &BurstOptions) -> Vec<B
         .map(|r| {
             let own = &breaks[r.clone()];
             let (first, last) = (own[0], own[own.len() - 1]);
-            let spread: f64 = own
+            // fold from +0.0: `sum` of no terms is −0.0 and would print so.
+            let spread = own
                 .windows(2)
                 .map(|w| (w[0].height - w[1].height).abs())
-                .sum();
+                .fold(0.0, |h, d| h + d);
             Burst {
                 first: r.start,
                 size: own.len(),
