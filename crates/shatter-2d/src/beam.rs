@@ -17,6 +17,11 @@ use std::f64::consts::{PI, TAU};
 /// The angle wrapped to (−π, π] (rad).
 #[inline]
 pub fn wrap_angle(angle: f64) -> f64 {
+    if angle.abs() < PI {
+        // Already inside, the usual case, without the rounding below; + 0.0
+        // turns −0 into +0 as that does.
+        return angle + 0.0;
+    }
     let wrapped = angle - TAU * (angle / TAU).round();
     // round() sends ±π to either end; (−π, π] keeps +π.
     if wrapped <= -PI {
@@ -178,13 +183,86 @@ impl BeamLoads2 {
 /// (β l₀²/2 − δ l₀²) θ_i θ_j (J). At l = l₀ this is Appendix A as printed.
 #[inline]
 pub fn beam_loads(rest: &BeamRest2, end_i: &BeamEnd2, end_j: &BeamEnd2) -> BeamLoads2 {
-    let chord = end_j.position - end_i.position;
-    let length = chord.length();
-    let n = chord / length;
-    let tangent = n.perp();
-    let n0 = rest.rest_direction;
-    // atan2 of (sin, cos) keeps the digits of small chord rotations.
-    let psi = cross(n0, n).atan2(n0.dot(n));
+    beam_loads_along(
+        rest,
+        end_i,
+        end_j,
+        &Chord::between(end_i.position, end_j.position),
+    )
+}
+
+/// The signed angle ψ from the unit vector `n0` to the unit vector `n` (rad,
+/// in (−π, π]): the rotation of a beam's chord since its creation.
+///
+/// # Model
+/// ψ = atan2(n₀ × n, n₀ · n), which keeps the digits of small rotations. The
+/// chords of intact beams turn little, and for |sin ψ| ≤ 1/32 (ψ < 1.8°,
+/// cos ψ > 0) the series asin s = s + s³/6 + 3s⁵/40 + … + 63s¹¹/2816 of
+/// s = n₀ × n leaves out less than 0.02 s¹³ < 2e-20 |s|, far below the
+/// rounding: within an ulp or two of atan2 (the vectors are unit to an ulp),
+/// without its library call or a division — a beam's loads are one chain of
+/// dependent operations, and this was the longest link. Larger rotations
+/// call atan2.
+#[inline]
+pub fn chord_rotation(n0: DVec2, n: DVec2) -> f64 {
+    let (sin, cos) = (cross(n0, n), n0.dot(n));
+    if cos > 0.0 && sin.abs() <= 1.0 / 32.0 {
+        // asin s = s + s³/6 + 3s⁵/40 + 5s⁷/112 + 35s⁹/1152 + 63s¹¹/2816 + …
+        let s2 = sin * sin;
+        let series = 1.0 / 6.0
+            + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0 + s2 * (35.0 / 1152.0 + s2 * (63.0 / 2816.0))));
+        return sin + sin * s2 * series;
+    }
+    sin.atan2(cos)
+}
+
+/// The current chord of a beam, from end i to end j.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Chord {
+    /// Length l (m).
+    pub length: f64,
+    /// 1/l (1/m): one division for the shear and damping terms of a beam.
+    pub inverse_length: f64,
+    /// Unit direction n = (x_j − x_i)/l.
+    pub direction: DVec2,
+    /// Unit normal t = ẑ × n.
+    pub normal: DVec2,
+}
+
+impl Chord {
+    #[inline]
+    pub fn between(x_i: DVec2, x_j: DVec2) -> Chord {
+        let chord = x_j - x_i;
+        let length = chord.length();
+        // Divided, as the rest direction was: a beam at its creation state has
+        // exactly the rest direction, so exactly no load.
+        let direction = chord / length;
+        let inverse_length = 1.0 / length;
+        Chord {
+            length,
+            inverse_length,
+            direction,
+            normal: direction.perp(),
+        }
+    }
+}
+
+/// [`beam_loads`] with the chord of the ends already at hand (the damping of
+/// the same beam needs it too).
+#[inline]
+pub fn beam_loads_along(
+    rest: &BeamRest2,
+    end_i: &BeamEnd2,
+    end_j: &BeamEnd2,
+    chord: &Chord,
+) -> BeamLoads2 {
+    let Chord {
+        length,
+        inverse_length,
+        direction: n,
+        normal: tangent,
+    } = *chord;
+    let psi = chord_rotation(rest.rest_direction, n);
     let theta_i = wrap_angle(end_i.angle - rest.rest_angle_i - psi);
     let theta_j = wrap_angle(end_j.angle - rest.rest_angle_j - psi);
     let BeamStiffness2 { alpha, beta, delta } = rest.stiffness;
@@ -194,7 +272,7 @@ pub fn beam_loads(rest: &BeamRest2, end_i: &BeamEnd2, end_j: &BeamEnd2) -> BeamL
     let torque_i = -own * theta_i - other * theta_j;
     let torque_j = -own * theta_j - other * theta_i;
     let elongation = length - l0;
-    let force_j = -alpha * elongation * n - (torque_i + torque_j) / length * tangent;
+    let force_j = -alpha * elongation * n - (torque_i + torque_j) * inverse_length * tangent;
     let energy = 0.5 * alpha * elongation * elongation
         + 0.5 * own * (theta_i * theta_i + theta_j * theta_j)
         + other * theta_i * theta_j;
@@ -208,5 +286,34 @@ pub fn beam_loads(rest: &BeamRest2, end_i: &BeamEnd2, end_j: &BeamEnd2) -> BeamL
         theta_i,
         theta_j,
         energy,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chord_rotation_agrees_with_atan2_to_the_last_bits() {
+        // Across the switch at sin ψ = 1/32 and down to tiny rotations.
+        let mut angles = vec![
+            0.0, 1e-300, -1e-12, 3e-7, -0.031, 0.0312, 0.0313, 0.5, -2.0, 3.1,
+        ];
+        angles.extend((1..2000).map(|k| 0.04 * ((k as f64) * 0.618).sin() / k as f64));
+        // Chords normalised as the loads do (not exactly unit), about one
+        // rest direction also normalised from a chord.
+        let chord0 = DVec2::new(0.7312e-3, -0.4477e-3);
+        let n0 = chord0 / chord0.length();
+        for psi in angles {
+            let chord = DVec2::from_angle(psi).rotate(chord0) * (1.0 + 1e-3 * psi);
+            let n = chord / chord.length();
+            let exact = cross(n0, n).atan2(n0.dot(n));
+            let fast = chord_rotation(n0, n);
+            let ulp = f64::EPSILON * exact.abs().max(f64::MIN_POSITIVE);
+            assert!(
+                (fast - exact).abs() <= 2.0 * ulp,
+                "psi {psi}: {fast} vs atan2 {exact}"
+            );
+        }
     }
 }

@@ -86,30 +86,30 @@ impl<T: Copy> TaggedPolygon<T> {
     /// Removes each vertex closer than `min_edge` to the vertex before it (and
     /// the last if it is that close to the first); the edge that leaves the
     /// surviving vertex keeps the tag of the longer piece, the one of the removed
-    /// vertex, because the zero-length edge carries no information.
+    /// vertex, because the zero-length edge carries no information. In place.
     pub fn merge_close_vertices(&mut self, min_edge: f64) {
         let n = self.len();
-        if n == 0 {
-            return;
-        }
-        let mut merged = TaggedPolygon::new();
+        // Compaction: the kept vertices are written at `kept <= k`, behind the
+        // vertex read.
+        let mut kept = 0;
         for k in 0..n {
-            let v = self.vertices[k];
-            match merged.vertices.last() {
-                Some(&last) if last.distance(v) < min_edge => {
-                    *merged.tags.last_mut().expect("tags follow vertices") = self.tags[k];
-                }
-                _ => merged.push(v, self.tags[k]),
+            let (v, tag) = (self.vertices[k], self.tags[k]);
+            if kept > 0 && self.vertices[kept - 1].distance(v) < min_edge {
+                self.tags[kept - 1] = tag;
+            } else {
+                self.vertices[kept] = v;
+                self.tags[kept] = tag;
+                kept += 1;
             }
         }
-        while merged.len() > 1
-            && merged.vertices[merged.len() - 1].distance(merged.vertices[0]) < min_edge
+        self.vertices.truncate(kept);
+        self.tags.truncate(kept);
+        while self.len() > 1 && self.vertices[self.len() - 1].distance(self.vertices[0]) < min_edge
         {
             // The last vertex duplicates the first: the first's outgoing edge stays.
-            merged.vertices.pop();
-            merged.tags.pop();
+            self.vertices.pop();
+            self.tags.pop();
         }
-        *self = merged;
     }
 }
 
@@ -140,6 +140,23 @@ pub fn clip_half_plane<T: Copy>(
     new_tag: T,
     output: &mut TaggedPolygon<T>,
 ) {
+    let distances: ArrayVec<f64, CLIP_CAPACITY> =
+        input.vertices.iter().map(|&p| plane.distance(p)).collect();
+    clip_by_distances(input, &distances, plane, on_line, new_tag, output);
+}
+
+/// [`clip_half_plane`] with the signed distances of the input's vertices to
+/// the line already known (`distances[k]` = `plane.distance(vertex k)`), so
+/// that a caller who looked at them first (to skip a line that cuts nothing)
+/// does not compute them twice.
+pub fn clip_by_distances<T: Copy>(
+    input: &TaggedPolygon<T>,
+    distances: &[f64],
+    plane: &HalfPlane,
+    on_line: f64,
+    new_tag: T,
+    output: &mut TaggedPolygon<T>,
+) {
     output.clear();
     let n = input.len();
     let side = |d: f64| {
@@ -152,10 +169,11 @@ pub fn clip_half_plane<T: Copy>(
         }
     };
     for k in 0..n {
+        let next = if k + 1 == n { 0 } else { k + 1 };
         let p = input.vertices[k];
-        let q = input.vertices[(k + 1) % n];
+        let q = input.vertices[next];
         let tag = input.tags[k];
-        let (dp, dq) = (plane.distance(p), plane.distance(q));
+        let (dp, dq) = (distances[k], distances[next]);
         let (sp, sq) = (side(dp), side(dq));
         let crossing = || {
             let x = p + (q - p) * (dp / (dp - dq));

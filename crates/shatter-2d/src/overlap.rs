@@ -6,8 +6,8 @@
 //! the one **on polygon i** (the first argument); polygon j receives the opposite
 //! force, applied at the same point, and its own torque.
 
-use crate::clip::{CLIP_CAPACITY, HalfPlane, TaggedPolygon, clip_half_plane};
-use crate::polygon::{Tolerances, area_centroid, cross};
+use crate::clip::{CLIP_CAPACITY, TaggedPolygon};
+use crate::polygon::{Bounded, Tolerances, area_centroid, bounding_box, cross};
 use arrayvec::ArrayVec;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -27,32 +27,232 @@ pub enum Outline {
 ///
 /// # Model
 /// Sutherland–Hodgman: polygon i clipped by the inner half-plane of every edge
-/// of j ([`clip_half_plane`]). O(n m), no allocation. The result is empty when
-/// the polygons are disjoint; it is polygon i (j) when i lies inside j (j in i).
+/// of j, with the cases and the tolerance band of
+/// [`clip_half_plane`](crate::clip::clip_half_plane) (distances measured along
+/// the unnormalised edge normal, which saves a division per edge). O(n m), no
+/// allocation. The result is empty when the polygons are disjoint; it is
+/// polygon i (j) when i lies inside j (j in i).
 pub fn intersection(
     polygon_i: &[DVec2],
     polygon_j: &[DVec2],
     scale: f64,
     tolerances: &Tolerances,
 ) -> TaggedPolygon<Outline> {
-    let mut current = TaggedPolygon::from_vertices(polygon_i, |_| Outline::I);
-    let mut scratch = TaggedPolygon::new();
-    let on_line = tolerances.on_line * scale;
-    let m = polygon_j.len();
-    for k in 0..m {
-        if current.is_empty() {
-            break;
-        }
-        let (a, b) = (polygon_j[k], polygon_j[(k + 1) % m]);
-        if a == b {
-            continue;
-        }
-        let plane = HalfPlane::left_of(a, b);
-        clip_half_plane(&current, &plane, on_line, Outline::J, &mut scratch);
-        std::mem::swap(&mut current, &mut scratch);
+    let mut scratch = OverlapScratch::new();
+    let box_i = bounding_box(polygon_i);
+    let overlap = scratch.intersect(polygon_i, box_i, polygon_j, scale, tolerances);
+    let mut out = TaggedPolygon::new();
+    for (&v, &tag) in overlap.vertices().iter().zip(overlap.tags()) {
+        out.push(v, tag);
     }
-    current.merge_close_vertices(tolerances.min_edge * scale);
-    current
+    out
+}
+
+/// Room for the intersection of two [`crate::polygon::MAX_VERTICES`]-gons
+/// (at most n + m vertices), plus the one slot a clip writes ahead.
+const OVERLAP_CAPACITY: usize = 2 * crate::polygon::MAX_VERTICES + 2;
+
+/// A clip buffer: vertices and the outline of the edge leaving each.
+#[derive(Clone, Debug)]
+struct ClipBuffer {
+    vertices: [DVec2; OVERLAP_CAPACITY],
+    tags: [Outline; OVERLAP_CAPACITY],
+    len: usize,
+}
+
+impl ClipBuffer {
+    fn new() -> ClipBuffer {
+        ClipBuffer {
+            vertices: [DVec2::ZERO; OVERLAP_CAPACITY],
+            tags: [Outline::I; OVERLAP_CAPACITY],
+            len: 0,
+        }
+    }
+
+    #[inline]
+    fn vertices(&self) -> &[DVec2] {
+        &self.vertices[..self.len]
+    }
+
+    #[inline]
+    fn tags(&self) -> &[Outline] {
+        &self.tags[..self.len]
+    }
+}
+
+/// The working memory of the overlap kernel, made once and reused for many
+/// pairs (a worker's share of a step): its buffers keep their length in a
+/// register while a clip fills them, which makes the clip about a tenth
+/// faster than with growable lists.
+#[derive(Clone, Debug)]
+pub struct OverlapScratch {
+    buffers: [ClipBuffer; 2],
+    distances: [f64; OVERLAP_CAPACITY],
+}
+
+impl Default for OverlapScratch {
+    fn default() -> Self {
+        OverlapScratch::new()
+    }
+}
+
+impl OverlapScratch {
+    pub fn new() -> OverlapScratch {
+        OverlapScratch {
+            buffers: [ClipBuffer::new(), ClipBuffer::new()],
+            distances: [0.0; OVERLAP_CAPACITY],
+        }
+    }
+
+    /// [`intersection`] of i (with bounding box `box_i`) and j. An edge of j
+    /// whose line cuts nothing off (the box of i inside it, or every vertex
+    /// inside or on it: most edges, for neighbours that overlap by a sliver)
+    /// costs no clip — the clip would return its input unchanged.
+    fn intersect(
+        &mut self,
+        polygon_i: &[DVec2],
+        box_i: (DVec2, DVec2),
+        polygon_j: &[DVec2],
+        scale: f64,
+        tolerances: &Tolerances,
+    ) -> &ClipBuffer {
+        let on_line = tolerances.on_line * scale;
+        let (centre, half) = (0.5 * (box_i.0 + box_i.1), 0.5 * (box_i.1 - box_i.0));
+        let [a, b] = &mut self.buffers;
+        let n = polygon_i.len();
+        a.vertices[..n].copy_from_slice(polygon_i);
+        a.tags[..n].fill(Outline::I);
+        a.len = n;
+        let (mut input, mut output) = (a, b);
+        let distances = &mut self.distances;
+        let m = polygon_j.len();
+        for k in 0..m {
+            if input.len == 0 {
+                break;
+            }
+            let (p, q) = (polygon_j[k], polygon_j[if k + 1 == m { 0 } else { k + 1 }]);
+            if p == q {
+                continue;
+            }
+            // The farthest corner of the box beyond the line, times |q − p|:
+            // at least on_line inside, and every vertex of the clipped polygon
+            // (within the box, up to round-off far below on_line) is inside.
+            let edge = q - p;
+            let length2 = edge.length_squared();
+            let beyond = cross(centre - p, edge) + half.x * edge.y.abs() + half.y * edge.x.abs();
+            if beyond <= 0.0 && beyond * beyond >= on_line * on_line * length2 {
+                continue;
+            }
+            // Distances times |q − p|, along the unnormalised outward normal,
+            // against the band on_line in the same units: no division.
+            let normal = DVec2::new(edge.y, -edge.x);
+            let band = on_line * length2.sqrt();
+            let mut outside = false;
+            for (d, &v) in distances.iter_mut().zip(input.vertices()) {
+                *d = normal.dot(v - p);
+                outside |= *d > band;
+            }
+            if outside {
+                let line = Line {
+                    origin: p,
+                    normal,
+                    inverse_length2: 1.0 / length2,
+                };
+                clip_buffer(input, distances, &line, band, output);
+                std::mem::swap(&mut input, &mut output);
+            }
+        }
+        merge_close_vertices(input, tolerances.min_edge * scale);
+        input
+    }
+}
+
+/// A clipping line through `origin` with the unnormalised outward normal
+/// `normal` (1/|normal|² = `inverse_length2`, so that projecting a crossing
+/// back onto the line needs no second division): the inside is
+/// normal·(p − origin) ≤ 0.
+#[derive(Clone, Copy, Debug)]
+struct Line {
+    origin: DVec2,
+    normal: DVec2,
+    inverse_length2: f64,
+}
+
+/// [`clip_by_distances`](crate::clip::clip_by_distances) of a [`ClipBuffer`]
+/// by a [`Line`], `distances` and `on_line` in the line's units (the same
+/// cases, in the same order), the new edge tagged [`Outline::J`].
+#[inline]
+fn clip_buffer(
+    input: &ClipBuffer,
+    distances: &[f64; OVERLAP_CAPACITY],
+    line: &Line,
+    on_line: f64,
+    output: &mut ClipBuffer,
+) {
+    #[derive(Clone, Copy, PartialEq, Eq)]
+    enum Side {
+        Inside,
+        On,
+        Outside,
+    }
+    let side = |d: f64| {
+        if d > on_line {
+            Side::Outside
+        } else if d < -on_line {
+            Side::Inside
+        } else {
+            Side::On
+        }
+    };
+    let n = input.len;
+    let mut len = 0;
+    for k in 0..n {
+        let next = if k + 1 == n { 0 } else { k + 1 };
+        let (p, q) = (input.vertices[k], input.vertices[next]);
+        let (dp, dq) = (distances[k], distances[next]);
+        let tag = input.tags[k];
+        let crossing = || {
+            let x = p + (q - p) * (dp / (dp - dq));
+            // Back onto the line (see clip_by_distances).
+            x - (line.normal.dot(x - line.origin) * line.inverse_length2) * line.normal
+        };
+        let (vertex, vertex_tag, count) = match (side(dp), side(dq)) {
+            (Side::Outside, Side::Inside) => (crossing(), tag, 1),
+            (Side::Outside, _) => continue,
+            (Side::Inside, Side::Outside) => {
+                output.vertices[len + 1] = crossing();
+                output.tags[len + 1] = Outline::J;
+                (p, tag, 2)
+            }
+            (Side::On, Side::Outside) => (p, Outline::J, 1),
+            (_, _) => (p, tag, 1),
+        };
+        output.vertices[len] = vertex;
+        output.tags[len] = vertex_tag;
+        len += count;
+    }
+    output.len = len;
+}
+
+/// [`TaggedPolygon::merge_close_vertices`] of a [`ClipBuffer`] (with squared
+/// distances: no square root per vertex).
+fn merge_close_vertices(polygon: &mut ClipBuffer, min_edge: f64) {
+    let min_edge2 = min_edge * min_edge;
+    let mut kept = 0;
+    for k in 0..polygon.len {
+        let (v, tag) = (polygon.vertices[k], polygon.tags[k]);
+        if kept > 0 && polygon.vertices[kept - 1].distance_squared(v) < min_edge2 {
+            polygon.tags[kept - 1] = tag;
+        } else {
+            polygon.vertices[kept] = v;
+            polygon.tags[kept] = tag;
+            kept += 1;
+        }
+    }
+    while kept > 1 && polygon.vertices[kept - 1].distance_squared(polygon.vertices[0]) < min_edge2 {
+        kept -= 1;
+    }
+    polygon.len = kept;
 }
 
 /// How the contact line was found.
@@ -97,12 +297,25 @@ pub fn outline_crossings(
     overlap: &TaggedPolygon<Outline>,
     min_edge: f64,
 ) -> ArrayVec<DVec2, CLIP_CAPACITY> {
-    let n = overlap.len();
-    let mut crossings: ArrayVec<DVec2, CLIP_CAPACITY> = ArrayVec::new();
+    let mut crossings = ArrayVec::new();
+    outline_crossings_in(&overlap.vertices, &overlap.tags, min_edge, &mut crossings);
+    crossings
+}
+
+/// [`outline_crossings`] of the polygon (`vertices`, `tags`) into `crossings`
+/// (cleared first), without moving a full-capacity list on return.
+fn outline_crossings_in(
+    vertices: &[DVec2],
+    tags: &[Outline],
+    min_edge: f64,
+    crossings: &mut ArrayVec<DVec2, CLIP_CAPACITY>,
+) {
+    crossings.clear();
+    let n = vertices.len();
     for k in 0..n {
-        let incoming = overlap.tags[(k + n - 1) % n];
-        if incoming != overlap.tags[k] {
-            let v = overlap.vertices[k];
+        let incoming = tags[if k == 0 { n - 1 } else { k - 1 }];
+        if incoming != tags[k] {
+            let v = vertices[k];
             if crossings
                 .last()
                 .is_none_or(|last| last.distance(v) >= min_edge)
@@ -114,7 +327,6 @@ pub fn outline_crossings(
     while crossings.len() > 1 && crossings[0].distance(crossings[crossings.len() - 1]) < min_edge {
         crossings.pop();
     }
-    crossings
 }
 
 /// The overlap of polygons i and j (lab-frame CCW vertices) and its contact
@@ -142,17 +354,46 @@ pub fn contact_geometry(
     centroid_j: DVec2,
     tolerances: &Tolerances,
 ) -> Option<ContactGeometry> {
-    let scale = bounding_size(polygon_i).min(bounding_size(polygon_j));
-    let overlap = intersection(polygon_i, polygon_j, scale, tolerances);
-    if overlap.len() < 3 {
+    contact_geometry_in(
+        &mut OverlapScratch::new(),
+        Bounded::new(polygon_i),
+        Bounded::new(polygon_j),
+        centroid_i,
+        centroid_j,
+        tolerances,
+    )
+}
+
+/// [`contact_geometry`] with reused working memory and known bounding boxes.
+pub fn contact_geometry_in(
+    scratch: &mut OverlapScratch,
+    polygon_i: Bounded<'_>,
+    polygon_j: Bounded<'_>,
+    centroid_i: DVec2,
+    centroid_j: DVec2,
+    tolerances: &Tolerances,
+) -> Option<ContactGeometry> {
+    let (box_i, (lo_j, hi_j)) = (polygon_i.bounds, polygon_j.bounds);
+    let scale = (box_i.1 - box_i.0)
+        .max_element()
+        .min((hi_j - lo_j).max_element());
+    let overlap = scratch.intersect(
+        polygon_i.vertices,
+        box_i,
+        polygon_j.vertices,
+        scale,
+        tolerances,
+    );
+    if overlap.len < 3 {
         return None;
     }
-    let (area, overlap_centroid) = area_centroid(&overlap.vertices);
+    let (area, overlap_centroid) = area_centroid(overlap.vertices());
     if area <= tolerances.min_area * scale * scale {
         return None;
     }
     let min_edge = tolerances.min_edge * scale;
-    let crossings = outline_crossings(&overlap, min_edge);
+    let mut crossings = ArrayVec::new();
+    outline_crossings_in(overlap.vertices(), overlap.tags(), min_edge, &mut crossings);
     let centre_line = centroid_i - centroid_j;
     let (p1, p2, kind) = match crossings.len() {
         0 | 1 => (
@@ -208,14 +449,6 @@ fn farthest_pair(points: &[DVec2]) -> (DVec2, DVec2) {
         }
     }
     (best.0, best.1)
-}
-
-fn bounding_size(vertices: &[DVec2]) -> f64 {
-    let (lo, hi) = vertices.iter().fold(
-        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
-        |(lo, hi), &v| (lo.min(v), hi.max(v)),
-    );
-    (hi - lo).max_element()
 }
 
 /// The characteristic length L_c of a pair (m).
@@ -377,7 +610,29 @@ pub fn polygon_contact(
     law: &ContactLaw2,
     tolerances: &Tolerances,
 ) -> Option<(ContactGeometry, ContactLoads2)> {
-    let geometry = contact_geometry(
+    polygon_contact_in(
+        &mut OverlapScratch::new(),
+        Bounded::new(polygon_i),
+        Bounded::new(polygon_j),
+        body_i,
+        body_j,
+        law,
+        tolerances,
+    )
+}
+
+/// [`polygon_contact`] with reused working memory and known bounding boxes.
+pub fn polygon_contact_in(
+    scratch: &mut OverlapScratch,
+    polygon_i: Bounded<'_>,
+    polygon_j: Bounded<'_>,
+    body_i: &BodyState2,
+    body_j: &BodyState2,
+    law: &ContactLaw2,
+    tolerances: &Tolerances,
+) -> Option<(ContactGeometry, ContactLoads2)> {
+    let geometry = contact_geometry_in(
+        scratch,
         polygon_i,
         polygon_j,
         body_i.centroid,

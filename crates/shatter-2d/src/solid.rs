@@ -3,11 +3,19 @@
 //! that move on prescribed paths and act on the polygons only by overlap.
 //!
 //! The time step is a pure sequence of stages over explicit arrays:
-//! predict → lab-frame polygons → beam loads (+ break flags) → collect breaks
-//! (in beam order) → polygon–polygon and polygon–plate overlaps → fixed-order
-//! gather per polygon → correct. Every parallel loop writes one slot per beam,
-//! pair or polygon, and every sum runs in a fixed order, so the result does
-//! not depend on the number of threads (MODEL.md §1.4).
+//! predict → candidate lists (rebuilt when something moved skin/2) →
+//! lab-frame outlines → beam loads (+ break flags) → collect breaks (in beam
+//! order) → polygon–polygon and polygon–plate overlaps → fixed-order gather
+//! per polygon → correct. Every parallel loop writes one slot per beam, pair
+//! or polygon, and every sum runs in a fixed order, so the result does not
+//! depend on the number of threads (MODEL.md §1.4).
+//!
+//! Nothing in the step allocates. The cost is in the exact overlaps of the
+//! compressed neighbours (BENCHMARKS.md, 2D): a cheap rejection comes first —
+//! bounding circles, then the separating axis that held in the last step —
+//! and a pair that overlapped goes straight to the clip.
+
+use std::sync::OnceLock;
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -17,22 +25,32 @@ use shatter_core::events::BreakEvent;
 use shatter_core::integrator::{Dof, Scheme};
 use shatter_core::rng::Streams;
 
-use crate::beam::{BeamEnd2, BeamMaterial2, BeamRest2, beam_loads};
-use crate::overlap::{BodyState2, ContactLaw2, polygon_contact};
-use crate::polygon::{ConvexPolygon, Tolerances, cross};
+use crate::beam::{BeamEnd2, BeamMaterial2, BeamRest2, Chord, beam_loads_along};
+use crate::overlap::{
+    BodyState2, ContactLaw2, OverlapScratch, polygon_contact, polygon_contact_in,
+};
+use crate::polygon::{ConvexPolygon, Outlines, Tolerances, cross};
 use crate::voronoi::Tessellation;
+
+/// Shortest parallel work item (polygons, beams or pairs): per-element work is
+/// tens of nanoseconds, so smaller items cost more in scheduling than they
+/// share. It does not change any result.
+const MIN_PAR_LEN: usize = 256;
+
+/// [`Candidates::pair_hint`] of a pair that overlapped in the last step.
+const OVERLAPPING: u8 = u8::MAX;
 
 /// The random stream of the beam thresholds (MODEL.md §1.4): separate from the
 /// Voronoi seeds, so that changing the Weibull exponent keeps the geometry.
 pub const THRESHOLD_STREAM: &str = "bend-beam-thresholds";
 
 /// Loads of one interaction on its two bodies: the force on i (j gets −force_i
-/// at the same point, or the beam's opposite force) and the two torques.
+/// at the same point, or the beam's opposite force) and the torques on i and
+/// j, in that order — indexed by the side, so the gather needs no branch.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct PairLoad {
     force_i: DVec2,
-    torque_i: f64,
-    torque_j: f64,
+    torque: [f64; 2],
 }
 
 /// Per-beam deformation recorded by the load loop (for output and events).
@@ -44,12 +62,83 @@ pub struct BeamState {
     pub energy: f64,
 }
 
+/// The lab-frame outlines of the polygons at the state the loads were last
+/// evaluated at. The step writes only the compact [`Outlines`]; the
+/// [`ConvexPolygon`]s of `iter` and indexing (for output) are made from them
+/// on first use after a step.
+#[derive(Debug, Default)]
+pub struct World {
+    outlines: Outlines,
+    polygons: OnceLock<Vec<ConvexPolygon>>,
+}
+
+impl World {
+    fn new(outlines: Outlines) -> World {
+        World {
+            outlines,
+            polygons: OnceLock::new(),
+        }
+    }
+
+    /// The compact outlines: polygon k's vertices are `outlines().get(k)`.
+    #[inline]
+    pub fn outlines(&self) -> &Outlines {
+        &self.outlines
+    }
+
+    pub fn len(&self) -> usize {
+        self.outlines.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.outlines.is_empty()
+    }
+
+    /// Every outline as a [`ConvexPolygon`], in polygon order.
+    pub fn polygons(&self) -> &[ConvexPolygon] {
+        self.polygons.get_or_init(|| {
+            (0..self.outlines.len())
+                .map(|k| self.outlines.polygon(k))
+                .collect()
+        })
+    }
+
+    pub fn iter(&self) -> std::slice::Iter<'_, ConvexPolygon> {
+        self.polygons().iter()
+    }
+
+    /// Places outline k at (`translation[k]`, `angle[k]`) from `body`, and
+    /// forgets the polygons made for output (the one deallocation a step may
+    /// do, after a snapshot).
+    fn set(&mut self, body: &Outlines, angle: &[f64], translation: &[DVec2]) {
+        self.polygons.take();
+        self.outlines.set_transformed(body, angle, translation);
+    }
+}
+
+impl std::ops::Index<usize> for World {
+    type Output = ConvexPolygon;
+    fn index(&self, k: usize) -> &ConvexPolygon {
+        &self.polygons()[k]
+    }
+}
+
+impl<'a> IntoIterator for &'a World {
+    type Item = &'a ConvexPolygon;
+    type IntoIter = std::slice::Iter<'a, ConvexPolygon>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
 /// The polygons: body-frame shapes, mass properties and state, SoA.
 pub struct Polygons {
     /// Body-frame vertices (centroid at the origin, φ = 0 at construction).
     pub shape: Vec<ConvexPolygon>,
+    /// `shape` as compact outlines, for the step.
+    body: Outlines,
     /// Lab-frame vertices at the state the loads were last evaluated at.
-    pub world: Vec<ConvexPolygon>,
+    pub world: World,
     pub mass: Vec<f64>,
     /// Moment of inertia about the centroid (kg m²).
     pub inertia: Vec<f64>,
@@ -192,6 +281,11 @@ struct Candidates {
     list: NeighbourList,
     centres: Vec<DVec3>,
     pair_load: Vec<PairLoad>,
+    /// Per pair, what the last step learnt: the code of the axis that
+    /// separated it ([`separating_axis`]), or [`OVERLAPPING`]. Only an
+    /// overlapping pair has a non-zero `pair_load`, so a pair that stays
+    /// apart costs no store.
+    pair_hint: Vec<u8>,
     pair_adjacency: Adjacency,
     /// (polygon, plate) pairs, polygon-major.
     plate_pairs: Vec<(u32, u32)>,
@@ -233,6 +327,21 @@ pub struct Solid {
     /// Accelerations of the last evaluation, F/m and τ/I (scratch of the step).
     acceleration: Vec<DVec2>,
     angular_acceleration: Vec<f64>,
+    /// Wall time spent in each stage of the step.
+    pub timers: StageTimers,
+}
+
+/// Wall time per stage of [`Solid::step`] (s), for benchmarks.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct StageTimers {
+    pub predict: f64,
+    pub world: f64,
+    pub beams: f64,
+    pub breaks: f64,
+    pub contacts: f64,
+    pub gather: f64,
+    pub correct: f64,
+    pub neighbours: f64,
 }
 
 /// Loads of the stiffness-proportional (Rayleigh) damping of one beam.
@@ -245,9 +354,9 @@ pub struct Solid {
 /// rotation), θ̇_i = ω_i − ψ̇, θ̇_j = ω_j − ψ̇:
 /// M_i = −η (δ l₀² θ̇_i + (β l₀²/2 − δ l₀²) θ̇_j), M_j likewise,
 /// F_j = −η α ė n − (M_i + M_j)/l · t, F_i = −F_j — the same structure as
-/// [`beam_loads`], so the damping conserves momentum and angular momentum, and
-/// it dissipates: its power is −η u̇ᵀ K u̇ ≤ 0. A mode of angular frequency ω
-/// gets the damping ratio η ω / 2.
+/// [`beam_loads`](crate::beam::beam_loads), so the damping conserves momentum
+/// and angular momentum, and it dissipates: its power is −η u̇ᵀ K u̇ ≤ 0. A
+/// mode of angular frequency ω gets the damping ratio η ω / 2.
 #[inline]
 pub fn beam_damping_loads(
     rest: &BeamRest2,
@@ -255,14 +364,30 @@ pub fn beam_damping_loads(
     end_j: (DVec2, DVec2, f64),
     eta: f64,
 ) -> (DVec2, f64, f64) {
-    let (x_i, v_i, w_i) = end_i;
-    let (x_j, v_j, w_j) = end_j;
-    let chord = x_j - x_i;
-    let length = chord.length();
-    let n = chord / length;
-    let t = n.perp();
+    let chord = Chord::between(end_i.0, end_j.0);
+    beam_damping_loads_along(rest, &chord, (end_i.1, end_i.2), (end_j.1, end_j.2), eta)
+}
+
+/// [`beam_damping_loads`] with the chord at hand; the ends as (velocity,
+/// angular velocity).
+#[inline]
+pub fn beam_damping_loads_along(
+    rest: &BeamRest2,
+    chord: &Chord,
+    end_i: (DVec2, f64),
+    end_j: (DVec2, f64),
+    eta: f64,
+) -> (DVec2, f64, f64) {
+    let (v_i, w_i) = end_i;
+    let (v_j, w_j) = end_j;
+    let Chord {
+        inverse_length,
+        direction: n,
+        normal: t,
+        ..
+    } = *chord;
     let dv = v_j - v_i;
-    let psi_rate = dv.dot(t) / length;
+    let psi_rate = dv.dot(t) * inverse_length;
     let (rate_i, rate_j) = (w_i - psi_rate, w_j - psi_rate);
     let s = rest.stiffness;
     let l0 = rest.rest_length;
@@ -270,7 +395,7 @@ pub fn beam_damping_loads(
     let other = 0.5 * s.beta * l0 * l0 - own;
     let torque_i = -eta * (own * rate_i + other * rate_j);
     let torque_j = -eta * (own * rate_j + other * rate_i);
-    let force_j = -eta * s.alpha * dv.dot(n) * n - (torque_i + torque_j) / length * t;
+    let force_j = -eta * s.alpha * dv.dot(n) * n - (torque_i + torque_j) * inverse_length * t;
     (-force_j, torque_i, torque_j)
 }
 
@@ -286,22 +411,53 @@ pub fn beam_damping_loads(
 /// with `margin` below `min_area × scale` that is no contact either.
 #[inline]
 pub fn separated(a: &[DVec2], b: &[DVec2], margin: f64) -> bool {
-    fn apart(a: &[DVec2], b: &[DVec2], margin: f64) -> bool {
-        let n = a.len();
-        (0..n).any(|k| {
-            let p = a[k];
-            let edge = a[(k + 1) % n] - p;
-            // Outward normal of a CCW edge (unnormalised) and its length.
-            let normal = DVec2::new(edge.y, -edge.x);
-            let len = normal.length();
-            let gap = b
-                .iter()
-                .map(|&q| (q - p).dot(normal))
-                .fold(f64::INFINITY, f64::min);
-            gap > -margin * len
-        })
+    separating_axis(a, b, margin).is_some()
+}
+
+/// The first edge that proves [`separated`]: `k` for edge k of `a`, `128 + k`
+/// for edge k of `b` (see [`axis_separates`]), or `None`.
+#[inline]
+pub fn separating_axis(a: &[DVec2], b: &[DVec2], margin: f64) -> Option<u8> {
+    if let Some(k) = (0..a.len()).find(|&k| edge_separates(a, k, b, margin)) {
+        return Some(k as u8);
     }
-    apart(a, b, margin) || apart(b, a, margin)
+    (0..b.len())
+        .find(|&k| edge_separates(b, k, a, margin))
+        .map(|k| (AXIS_OF_B + k) as u8)
+}
+
+/// Whether the axis `axis` of [`separating_axis`] separates `a` and `b`; false
+/// for an axis that names no edge. Polygons move a little per step, so the
+/// axis of the last step usually still does: one edge tried instead of all.
+#[inline]
+pub fn axis_separates(a: &[DVec2], b: &[DVec2], axis: u8, margin: f64) -> bool {
+    let axis = axis as usize;
+    if axis < a.len() {
+        edge_separates(a, axis, b, margin)
+    } else if (AXIS_OF_B..AXIS_OF_B + b.len()).contains(&axis) {
+        edge_separates(b, axis - AXIS_OF_B, a, margin)
+    } else {
+        false
+    }
+}
+
+/// Axis codes from this on name the edges of the second polygon.
+const AXIS_OF_B: usize = 128;
+
+/// Whether the outward normal of edge `k` of `a` (CCW) has all of `b` beyond
+/// `-margin`.
+#[inline]
+fn edge_separates(a: &[DVec2], k: usize, b: &[DVec2], margin: f64) -> bool {
+    let p = a[k];
+    let edge = a[if k + 1 == a.len() { 0 } else { k + 1 }] - p;
+    // Outward normal of a CCW edge (unnormalised).
+    let normal = DVec2::new(edge.y, -edge.x);
+    let gap = b
+        .iter()
+        .map(|&q| (q - p).dot(normal))
+        .fold(f64::INFINITY, f64::min);
+    // A positive gap separates whatever the margin: no square root.
+    gap > 0.0 || gap > -margin * normal.length()
 }
 
 /// Angular frequency of the fastest mode of the built bar (rad/s).
@@ -377,11 +533,9 @@ impl Solid {
             radius.push(body.radius_about(DVec2::ZERO));
             shape.push(body);
         }
-        let world = shape
-            .iter()
-            .zip(&centroid)
-            .map(|(s, &c)| s.transformed(0.0, c))
-            .collect();
+        let body = Outlines::new(&shape);
+        let mut world = World::new(body.clone());
+        world.set(&body, &vec![0.0; n], &centroid);
         let mut rng = streams.stream(THRESHOLD_STREAM);
         let m = beams.len();
         let mut b = Beams {
@@ -422,6 +576,7 @@ impl Solid {
         beam_adjacency.build(n, b.ends.iter().map(|e| (e[0], e[1])));
         let polygons = Polygons {
             shape,
+            body,
             world,
             mass,
             inertia,
@@ -447,6 +602,7 @@ impl Solid {
             events: Vec::new(),
             acceleration: vec![DVec2::ZERO; n],
             angular_acceleration: vec![0.0; n],
+            timers: StageTimers::default(),
         };
         solid.rebuild_candidates();
         solid
@@ -474,6 +630,23 @@ impl Solid {
         self.candidates.rebuilds
     }
 
+    /// The candidate pairs of the current lists: polygon–polygon and
+    /// polygon–plate.
+    pub fn candidate_pairs(&self) -> (usize, usize) {
+        let c = &self.candidates;
+        (c.list.pairs.len(), c.plate_pairs.len())
+    }
+
+    /// How many polygon–polygon and polygon–plate candidates overlapped in the
+    /// last step.
+    pub fn overlapping_pairs(&self) -> (usize, usize) {
+        let c = &self.candidates;
+        (
+            c.pair_hint.iter().filter(|&&h| h == OVERLAPPING).count(),
+            c.plate_area.iter().filter(|&&a| a > 0.0).count(),
+        )
+    }
+
     /// Sets the velocities of polygon `k` (forgets the higher derivatives).
     pub fn set_velocity(&mut self, k: usize, velocity: DVec2, angular_velocity: f64) {
         self.polygons.translation.set_velocity(k, velocity);
@@ -489,6 +662,8 @@ impl Solid {
         c.list.build(&c.centres, &p.radius);
         c.pair_load.clear();
         c.pair_load.resize(c.list.pairs.len(), PairLoad::default());
+        c.pair_hint.clear();
+        c.pair_hint.resize(c.list.pairs.len(), 0);
         c.pair_adjacency
             .build(x.len(), c.list.pairs.iter().copied());
         c.plate_pairs.clear();
@@ -538,35 +713,50 @@ impl Solid {
 
     /// One time step of length `params.dt` (MODEL.md §1.1, §1.2, §2).
     pub fn step(&mut self) {
+        let mut clock = std::time::Instant::now();
+        let mut lap = |slot: &mut f64| {
+            let now = std::time::Instant::now();
+            *slot += (now - clock).as_secs_f64();
+            clock = now;
+        };
         let dt = self.params.dt;
         self.polygons.translation.predict(dt);
         self.polygons.rotation.predict(dt);
         let t_next = (self.step + 1) as f64 * dt;
         for plate in &mut self.plates {
             plate.position = plate.initial_position + plate.velocity * t_next;
-            plate.world = plate.shape.transformed(0.0, plate.position);
+            plate
+                .world
+                .set_transformed(&plate.shape, 0.0, plate.position);
         }
+        lap(&mut self.timers.predict);
+        // At the predicted state, so that positions written between steps are
+        // seen too. Any valid list gives the same loads: pairs apart add zeros.
+        if self.needs_rebuild() {
+            self.rebuild_candidates();
+        }
+        lap(&mut self.timers.neighbours);
         self.update_world();
+        lap(&mut self.timers.world);
         self.beam_loads();
+        lap(&mut self.timers.beams);
         self.collect_breaks();
+        lap(&mut self.timers.breaks);
         self.contact_loads();
+        lap(&mut self.timers.contacts);
         self.gather();
+        lap(&mut self.timers.gather);
         let p = &mut self.polygons;
         p.translation.correct(dt, &self.acceleration);
         p.rotation.correct(dt, &self.angular_acceleration);
         self.step += 1;
         self.time = t_next;
-        if self.needs_rebuild() {
-            self.rebuild_candidates();
-        }
+        lap(&mut self.timers.correct);
     }
 
     fn update_world(&mut self) {
         let p = &mut self.polygons;
-        let (x, phi, shape) = (&p.translation.x, &p.rotation.x, &p.shape);
-        p.world.par_iter_mut().enumerate().for_each(|(k, w)| {
-            *w = shape[k].transformed(phi[k], x[k]);
-        });
+        p.world.set(&p.body, &p.rotation.x, &p.translation.x);
     }
 
     fn beam_loads(&mut self) {
@@ -581,59 +771,74 @@ impl Solid {
         );
         let (ends, rest, intact, breakable) = (&b.ends, &b.rest, &b.intact, &b.breakable);
         let (eps_th, theta_th) = (&b.strain_threshold, &b.theta_threshold);
+        // Fixed chunks of beams, each a plain loop over its slices.
         b.load
-            .par_iter_mut()
-            .zip(b.state.par_iter_mut())
-            .zip(b.broke.par_iter_mut())
+            .par_chunks_mut(MIN_PAR_LEN)
+            .zip(b.state.par_chunks_mut(MIN_PAR_LEN))
+            .zip(b.broke.par_chunks_mut(MIN_PAR_LEN))
             .enumerate()
-            .for_each(|(k, ((load, state), broke))| {
-                if !intact[k] {
-                    *load = PairLoad::default();
-                    return;
-                }
-                let [i, j] = ends[k];
-                let (i, j) = (i as usize, j as usize);
-                let end_i = BeamEnd2 {
-                    position: x[i],
-                    angle: phi[i],
-                };
-                let end_j = BeamEnd2 {
-                    position: x[j],
-                    angle: phi[j],
-                };
-                let l = beam_loads(&rest[k], &end_i, &end_j);
-                *state = BeamState {
-                    strain: l.strain,
-                    theta_i: l.theta_i,
-                    theta_j: l.theta_j,
-                    energy: l.energy,
-                };
-                if breakable[k]
-                    && breaks(
-                        BreakRule::Brittle,
-                        l.strain,
-                        l.theta_max(),
-                        eps_th[k],
-                        theta_th[k],
-                    )
+            .for_each(|(chunk, ((loads, states), broke))| {
+                let first = chunk * MIN_PAR_LEN;
+                let range = first..first + loads.len();
+                let beams = ends[range.clone()]
+                    .iter()
+                    .zip(&rest[range.clone()])
+                    .zip(intact[range.clone()].iter().zip(&breakable[range]));
+                for (k, (((load, state), broke), ((&[i, j], rest), (&intact, &breakable)))) in loads
+                    .iter_mut()
+                    .zip(states)
+                    .zip(broke)
+                    .zip(beams)
+                    .enumerate()
                 {
-                    *broke = true;
-                    *load = PairLoad::default();
-                    return;
+                    if !intact {
+                        *load = PairLoad::default();
+                        continue;
+                    }
+                    let (i, j) = (i as usize, j as usize);
+                    let end_i = BeamEnd2 {
+                        position: x[i],
+                        angle: phi[i],
+                    };
+                    let end_j = BeamEnd2 {
+                        position: x[j],
+                        angle: phi[j],
+                    };
+                    let chord = Chord::between(end_i.position, end_j.position);
+                    let l = beam_loads_along(rest, &end_i, &end_j, &chord);
+                    *state = BeamState {
+                        strain: l.strain,
+                        theta_i: l.theta_i,
+                        theta_j: l.theta_j,
+                        energy: l.energy,
+                    };
+                    let k = first + k;
+                    if breakable
+                        && breaks(
+                            BreakRule::Brittle,
+                            l.strain,
+                            l.theta_max(),
+                            eps_th[k],
+                            theta_th[k],
+                        )
+                    {
+                        *broke = true;
+                        *load = PairLoad::default();
+                        continue;
+                    }
+                    let mut out = PairLoad {
+                        force_i: l.force_i,
+                        torque: [l.torque_i, l.torque_j],
+                    };
+                    if eta > 0.0 {
+                        let (f, ti, tj) =
+                            beam_damping_loads_along(rest, &chord, (v[i], w[i]), (v[j], w[j]), eta);
+                        out.force_i += f;
+                        out.torque[0] += ti;
+                        out.torque[1] += tj;
+                    }
+                    *load = out;
                 }
-                let mut out = PairLoad {
-                    force_i: l.force_i,
-                    torque_i: l.torque_i,
-                    torque_j: l.torque_j,
-                };
-                if eta > 0.0 {
-                    let (f, ti, tj) =
-                        beam_damping_loads(&rest[k], (x[i], v[i], w[i]), (x[j], v[j], w[j]), eta);
-                    out.force_i += f;
-                    out.torque_i += ti;
-                    out.torque_j += tj;
-                }
-                *load = out;
             });
     }
 
@@ -674,6 +879,7 @@ impl Solid {
         }
     }
 
+    #[inline(always)]
     fn body(&self, k: usize) -> BodyState2 {
         let p = &self.polygons;
         BodyState2 {
@@ -688,33 +894,61 @@ impl Solid {
     fn contact_loads(&mut self) {
         let mut c = std::mem::take(&mut self.candidates);
         let this = &*self;
-        let world = &this.polygons.world;
+        let p = &this.polygons;
+        let (world, x, radius, diameter) =
+            (p.world.outlines(), &p.translation.x, &p.radius, &p.diameter);
         let law = &this.params.contact;
         let tol = &this.params.tolerances;
+        // Fixed chunks of pairs, each a plain loop with its own scratch.
         c.pair_load
-            .par_iter_mut()
-            .zip(c.list.pairs.par_iter())
-            .for_each(|(load, &(i, j))| {
-                let (i, j) = (i as usize, j as usize);
-                let margin =
-                    0.5 * tol.min_area * this.polygons.diameter[i].min(this.polygons.diameter[j]);
-                if separated(world[i].vertices(), world[j].vertices(), margin) {
-                    *load = PairLoad::default();
-                    return;
+            .par_chunks_mut(MIN_PAR_LEN)
+            .zip(c.pair_hint.par_chunks_mut(MIN_PAR_LEN))
+            .zip(c.list.pairs.par_chunks(MIN_PAR_LEN))
+            .for_each(|((loads, hints), pairs)| {
+                let mut scratch = OverlapScratch::new();
+                for ((load, hint), &(i, j)) in loads.iter_mut().zip(hints).zip(pairs) {
+                    let (i, j) = (i as usize, j as usize);
+                    // Bounding circles apart (with a slack far above
+                    // round-off): the polygons are, too.
+                    let reach = (radius[i] + radius[j]) * (1.0 + 1e-9);
+                    if x[i].distance_squared(x[j]) > reach * reach {
+                        if *hint == OVERLAPPING {
+                            (*hint, *load) = (0, PairLoad::default());
+                        }
+                        continue;
+                    }
+                    // A pair that overlapped in the last step most likely
+                    // still does: straight to the clip, which finds no
+                    // contact as well.
+                    if *hint != OVERLAPPING {
+                        let (a, b) = (world.get(i), world.get(j));
+                        let margin = 0.5 * tol.min_area * diameter[i].min(diameter[j]);
+                        if axis_separates(a, b, *hint, margin) {
+                            continue;
+                        }
+                        if let Some(axis) = separating_axis(a, b, margin) {
+                            *hint = axis;
+                            continue;
+                        }
+                    }
+                    let (a, b) = (world.bounded(i), world.bounded(j));
+                    let contact = polygon_contact_in(
+                        &mut scratch,
+                        a,
+                        b,
+                        &this.body(i),
+                        &this.body(j),
+                        law,
+                        tol,
+                    );
+                    (*hint, *load) = contact.map_or((0, PairLoad::default()), |(_, l)| {
+                        let load = PairLoad {
+                            force_i: l.force,
+                            torque: [l.torque_i, l.torque_j],
+                        };
+                        (OVERLAPPING, load)
+                    });
                 }
-                *load = polygon_contact(
-                    world[i].vertices(),
-                    world[j].vertices(),
-                    &this.body(i),
-                    &this.body(j),
-                    law,
-                    tol,
-                )
-                .map_or(PairLoad::default(), |(_, l)| PairLoad {
-                    force_i: l.force,
-                    torque_i: l.torque_i,
-                    torque_j: l.torque_j,
-                });
             });
         let plate_law = &this.params.plate_contact;
         c.plate_load
@@ -732,7 +966,7 @@ impl Solid {
                     equivalent_diameter: plate.diameter,
                 };
                 let contact = polygon_contact(
-                    world[k].vertices(),
+                    world.get(k),
                     plate.world.vertices(),
                     &this.body(k),
                     &body_plate,
@@ -742,8 +976,7 @@ impl Solid {
                 (*load, *area) = contact.map_or((PairLoad::default(), 0.0), |(g, l)| {
                     let load = PairLoad {
                         force_i: l.force,
-                        torque_i: l.torque_i,
-                        torque_j: 0.0,
+                        torque: [l.torque_i, 0.0],
                     };
                     (load, g.area)
                 });
@@ -767,17 +1000,18 @@ impl Solid {
             (&self.beam_adjacency, &c.pair_adjacency, &c.plate_adjacency);
         let gamma = self.params.background_damping;
         let (v, w, mass, inertia) = (&p.translation.v, &p.rotation.v, &p.mass, &p.inertia);
+        // The side's share without a branch (the sides alternate at random):
+        // ±1 times the force is exact, as the negation.
         let side = |load: &PairLoad, is_i: bool| {
-            if is_i {
-                (load.force_i, load.torque_i)
-            } else {
-                (-load.force_i, load.torque_j)
-            }
+            let other = usize::from(!is_i);
+            let sign = 1.0 - 2.0 * other as f64;
+            (sign * load.force_i, load.torque[other])
         };
         self.acceleration
             .par_iter_mut()
             .zip(self.angular_acceleration.par_iter_mut())
             .enumerate()
+            .with_min_len(MIN_PAR_LEN)
             .for_each(|(k, (force, torque))| {
                 let mut f = -gamma * mass[k] * v[k];
                 let mut t = -gamma * inertia[k] * w[k];
@@ -794,7 +1028,7 @@ impl Solid {
                 for &(index, _) in plate_adj.of(k) {
                     let load = &c.plate_load[index as usize];
                     f += load.force_i;
-                    t += load.torque_i;
+                    t += load.torque[0];
                 }
                 *force = f / mass[k];
                 *torque = t / inertia[k];

@@ -1,11 +1,19 @@
-//! `shatter bench impact`: cost per particle-step and per beam-step of the
-//! impact engine on the R = 8.12 mm sample (about 22k particles, 136k beams),
-//! timed from the moment of impact, for 1 and 2 threads.
+//! `shatter bench`: cost per element-step of the engines, for 1 and 2 threads.
+//!
+//! - `impact`: the 3D engine on the R = 8.12 mm sample (about 22k particles,
+//!   136k beams), timed from the moment of impact; per particle-step and per
+//!   beam-step.
+//! - `bend`: the 2D engine on the thesis bar (200 × 100 cells, about 20k
+//!   polygons), timed on a pre-bent bar with the plates in contact; per
+//!   polygon-step, per candidate-pair-step and per beam-step.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
+use shatter_2d::bending::{Bend, LOADING_PLATE};
+use shatter_2d::config::BendConfig;
+use shatter_2d::solid::StageTimers;
 use shatter_3d::config::ImpactConfig;
 use shatter_core::integrator::Scheme;
 
@@ -16,6 +24,8 @@ use crate::{Failure, thread_pool};
 pub enum Benchmark {
     /// The impact engine (3D bonded spheres).
     Impact,
+    /// The three-point-bending engine (2D Voronoi polygons).
+    Bend,
 }
 
 #[derive(Args, Debug)]
@@ -25,42 +35,63 @@ pub struct BenchArgs {
     /// Thread counts to time, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "1,2")]
     pub threads: Vec<usize>,
-    /// Steps timed per thread count.
-    #[arg(long, default_value_t = 2000)]
-    pub steps: u64,
-    /// Steps run before timing (from the moment of impact).
-    #[arg(long, default_value_t = 200)]
-    pub warmup: u64,
-    /// Sample radius (m).
+    /// Steps timed per thread count [default: impact 2000, bend 1000].
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Steps run before timing [default: impact 200 (from the moment of
+    /// impact), bend 200 (from the pre-bent state)].
+    #[arg(long)]
+    pub warmup: Option<u64>,
+    /// Impact: sample radius (m).
     #[arg(long, default_value_t = 8.12e-3)]
     pub radius: f64,
-    /// Impact speed (m/s).
+    /// Impact: impact speed (m/s).
     #[arg(long, default_value_t = 150.0)]
     pub velocity: f64,
     /// Integrator: gear6 (the default of runs), gear5, gear4 or verlet (LAMMPS's).
     #[arg(long, default_value = "gear6")]
     pub integrator: String,
-    /// Also write the sample as a LAMMPS data file (bench/lammps).
+    /// Impact: also write the sample as a LAMMPS data file (bench/lammps).
     #[arg(long)]
     pub export_lammps: Option<PathBuf>,
+    /// Bend: length of the bar in cells (`bar.length_cells`).
+    #[arg(long, default_value_t = 200)]
+    pub length_cells: usize,
+    /// Bend: depth of the bar in cells (`bar.depth_cells`).
+    #[arg(long, default_value_t = 100)]
+    pub depth_cells: usize,
+    /// Bend: strain of the outer fibres of the pre-bent bar (1); 0 starts
+    /// from the bar at rest, with only the plates touching.
+    #[arg(long, default_value_t = 1e-3)]
+    pub prestrain: f64,
+}
+
+fn scheme(name: &str) -> Result<Scheme, Failure> {
+    match name {
+        "gear4" => Ok(Scheme::Gear4),
+        "gear5" => Ok(Scheme::Gear5),
+        "gear6" => Ok(Scheme::Gear6),
+        "verlet" => Ok(Scheme::Verlet),
+        other => Err(Failure::input(format!(
+            "--integrator {other} is not allowed: expected gear4, gear5, gear6 or verlet"
+        ))),
+    }
 }
 
 pub fn run(args: &BenchArgs) -> Result<(), Failure> {
-    let Benchmark::Impact = args.what;
+    match args.what {
+        Benchmark::Impact => impact(args),
+        Benchmark::Bend => bend(args),
+    }
+}
+
+fn impact(args: &BenchArgs) -> Result<(), Failure> {
+    let steps = args.steps.unwrap_or(2000);
+    let warmup = args.warmup.unwrap_or(200);
     let mut cfg = ImpactConfig::default();
     cfg.sample.radius = args.radius;
     cfg.impact.velocity = args.velocity;
-    cfg.run.integrator = match args.integrator.as_str() {
-        "gear4" => Scheme::Gear4,
-        "gear5" => Scheme::Gear5,
-        "gear6" => Scheme::Gear6,
-        "verlet" => Scheme::Verlet,
-        other => {
-            return Err(Failure::input(format!(
-                "--integrator {other} is not allowed: expected gear4, gear5, gear6 or verlet"
-            )));
-        }
-    };
+    cfg.run.integrator = scheme(&args.integrator)?;
     // Benchmarks time the engine alone; the run is long enough to break beams.
     cfg.run.max_time = f64::INFINITY;
     let template = build_impact(&cfg);
@@ -68,14 +99,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     let beams = template.solid.beams.len();
     println!(
         "bench impact: R = {} m, {} particles, {} beams (coordination {:.2}), dt = {} s, {}, {} warm-up + {} timed steps",
-        args.radius,
-        n,
-        beams,
-        template.coordination,
-        cfg.run.dt,
-        args.integrator,
-        args.warmup,
-        args.steps
+        args.radius, n, beams, template.coordination, cfg.run.dt, args.integrator, warmup, steps
     );
     if let Some(path) = &args.export_lammps {
         let p = &template.solid.particles;
@@ -103,11 +127,11 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         let pool = thread_pool(Some(threads))?;
         let (seconds, broken) = pool.install(|| {
             let mut impact = build_impact(&cfg);
-            for _ in 0..args.warmup {
+            for _ in 0..warmup {
                 impact.step().map_err(|e| Failure::run(e.to_string()))?;
             }
             let start = Instant::now();
-            for _ in 0..args.steps {
+            for _ in 0..steps {
                 impact.step().map_err(|e| Failure::run(e.to_string()))?;
             }
             let seconds = start.elapsed().as_secs_f64();
@@ -117,7 +141,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             );
             Ok::<_, Failure>((seconds, impact.solid.beams.broken()))
         })?;
-        let per_step = seconds / args.steps as f64;
+        let per_step = seconds / steps as f64;
         let ns_particle = per_step * 1e9 / n as f64;
         let ns_beam = per_step * 1e9 / beams as f64;
         let base = *baseline.get_or_insert(per_step);
@@ -130,7 +154,198 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         );
         println!(
             "SHATTER_BENCH threads={threads} ns_per_beam_step={ns_beam:.4} ns_per_particle_step={ns_particle:.4} steps={} particles={n} beams={beams}",
-            args.steps
+            steps
+        );
+    }
+    Ok(())
+}
+
+/// The bar of the bend benchmark: the default config at the asked size.
+fn bend_config(args: &BenchArgs) -> Result<BendConfig, Failure> {
+    let mut cfg = BendConfig::default();
+    cfg.bar.length_cells = args.length_cells;
+    cfg.bar.depth_cells = args.depth_cells;
+    cfg.run.integrator = scheme(&args.integrator)?;
+    if !(args.prestrain.is_finite() && (0.0..0.05).contains(&args.prestrain)) {
+        return Err(Failure::input(format!(
+            "--prestrain {} is not allowed: expected a strain in [0, 0.05)",
+            args.prestrain
+        )));
+    }
+    Ok(cfg)
+}
+
+/// Puts the bar into the pure-bending state of outer-fibre strain `strain`,
+/// sagging between the supports (Euler–Bernoulli: u_x = −κ (y − D/2)(x − L/2),
+/// u_y = κ/2 ((x − L/2)² − (L/2 − inset)²), φ = κ (x − L/2), κ = 2ε/D), and
+/// lowers the loading plate onto the sagged top: the top half in compression
+/// (polygons overlapping their neighbours), the bottom half in tension, every
+/// plate in contact. A state of the kind a run reaches before the force peak,
+/// without the ~10⁵ steps of loading.
+fn prebend(bend: &mut Bend, cfg: &BendConfig, strain: f64) {
+    let lp = cfg.bar.cell_size;
+    let (length, depth) = (
+        cfg.bar.length_cells as f64 * lp,
+        cfg.bar.depth_cells as f64 * lp,
+    );
+    let inset = cfg.plates.support_inset_cells * lp;
+    let kappa = 2.0 * strain / depth;
+    let (mid_x, mid_y) = (0.5 * length, 0.5 * depth);
+    let span2 = (mid_x - inset).powi(2);
+    let p = &mut bend.solid.polygons;
+    for (x, phi) in p.translation.x.iter_mut().zip(p.rotation.x.iter_mut()) {
+        let (dx, dy) = (x.x - mid_x, x.y - mid_y);
+        x.x -= kappa * dy * dx;
+        x.y += 0.5 * kappa * (dx * dx - span2);
+        *phi = kappa * dx;
+    }
+    bend.solid.plates[LOADING_PLATE].initial_position.y -= 0.5 * kappa * span2;
+}
+
+/// CPU time used by this process so far (s), from `/proc/self/stat` (Linux;
+/// USER_HZ = 100 ticks per second there); `None` elsewhere. The timed window
+/// divided by it tells whether other work on the machine took the cores.
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name "(...)": state is field 3, utime 14, stime 15.
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |k: usize| fields.get(k)?.parse::<f64>().ok();
+    Some((ticks(11)? + ticks(12)?) / 100.0)
+}
+
+/// The stage timers as (name, seconds) pairs, in the order of the step.
+fn stages(t: &StageTimers) -> [(&'static str, f64); 8] {
+    [
+        ("predict", t.predict),
+        ("neighbours", t.neighbours),
+        ("world", t.world),
+        ("beams", t.beams),
+        ("breaks", t.breaks),
+        ("contacts", t.contacts),
+        ("gather", t.gather),
+        ("correct", t.correct),
+    ]
+}
+
+fn bend(args: &BenchArgs) -> Result<(), Failure> {
+    let steps = args.steps.unwrap_or(1000);
+    let warmup = args.warmup.unwrap_or(200);
+    let cfg = bend_config(args)?;
+    let build = |cfg: &BendConfig| {
+        let mut bend = Bend::new(cfg).map_err(|e| Failure::input(e.to_string()))?;
+        if args.prestrain > 0.0 {
+            prebend(&mut bend, cfg, args.prestrain);
+        }
+        Ok::<_, Failure>(bend)
+    };
+    let template = build(&cfg)?;
+    let n = template.solid.len();
+    let beams = template.solid.beams.len();
+    println!(
+        "bench bend: {} × {} cells, {} polygons, {} beams, dt = {:.3e} s, {}, outer-fibre prestrain {}, {} warm-up + {} timed steps",
+        cfg.bar.length_cells,
+        cfg.bar.depth_cells,
+        n,
+        beams,
+        template.dt,
+        args.integrator,
+        args.prestrain,
+        warmup,
+        steps
+    );
+    drop(template);
+    let mut baseline = None;
+    for &threads in &args.threads {
+        let pool = thread_pool(Some(threads))?;
+        let (seconds, window) = pool.install(|| {
+            let mut bend = build(&cfg)?;
+            for _ in 0..warmup {
+                bend.step().map_err(|e| Failure::run(e.to_string()))?;
+            }
+            let before = bend.solid.timers;
+            let rebuilds = bend.solid.rebuilds();
+            let broken = bend.broken;
+            // Pairs and overlaps sampled through the window (the lists may be
+            // rebuilt in it).
+            let (mut pairs, mut overlaps) = ((0, 0), (0, 0));
+            let (samples, mut taken) = (10.min(steps.max(1)), 0);
+            let cpu_start = process_cpu_seconds();
+            let start = Instant::now();
+            for k in 0..steps {
+                bend.step().map_err(|e| Failure::run(e.to_string()))?;
+                if (k + 1) % (steps.max(1) / samples).max(1) == 0 {
+                    // Ten scans of the lists per window: negligible.
+                    let (a, b) = bend.solid.candidate_pairs();
+                    let (c, d) = bend.solid.overlapping_pairs();
+                    pairs = (pairs.0 + a, pairs.1 + b);
+                    overlaps = (overlaps.0 + c, overlaps.1 + d);
+                    taken += 1;
+                }
+            }
+            let seconds = start.elapsed().as_secs_f64();
+            let cpu = cpu_start.zip(process_cpu_seconds()).map(|(a, b)| b - a);
+            let after = bend.solid.timers;
+            let s = taken.max(1);
+            Ok::<_, Failure>((
+                seconds,
+                (
+                    stages(&before),
+                    stages(&after),
+                    (pairs.0 / s, pairs.1 / s),
+                    (overlaps.0 / s, overlaps.1 / s),
+                    bend.solid.rebuilds() - rebuilds,
+                    bend.broken - broken,
+                    bend.plate_force(),
+                    cpu,
+                ),
+            ))
+        })?;
+        let (before, after, pairs, overlaps, rebuilds, broken, force, cpu) = window;
+        let per_step = seconds / steps as f64;
+        let ns = |count: usize| per_step * 1e9 / count.max(1) as f64;
+        let base = *baseline.get_or_insert(per_step);
+        println!(
+            "threads = {threads}: {:.3} ms/step, {:.1} ns per polygon-step, {:.1} ns per contact-pair-step, {:.1} ns per beam-step, speed-up vs first = {:.2}x",
+            per_step * 1e3,
+            ns(n),
+            ns(pairs.0 + pairs.1),
+            ns(beams),
+            base / per_step
+        );
+        println!(
+            "  contact pairs (candidates examined per step, mean of the window): {} polygon-polygon ({} overlapping), {} polygon-plate ({} overlapping)",
+            pairs.0, overlaps.0, pairs.1, overlaps.1
+        );
+        // The ticks are 10 ms: a shorter window says nothing.
+        let cpu_use = cpu
+            .filter(|_| seconds >= 1.0)
+            .map_or("unknown".to_string(), |c| {
+                format!("{:.0} %", 100.0 * c / (seconds * threads as f64))
+            });
+        println!(
+            "  window: {rebuilds} candidate rebuilds, {broken} beams broken, plate force {force:.3e} N, CPU use {cpu_use} of {threads} core(s)"
+        );
+        let stage_text: Vec<String> = before
+            .iter()
+            .zip(&after)
+            .map(|((name, a), (_, b))| {
+                let share = 100.0 * (b - a) / seconds;
+                format!(
+                    "{name} {:.3} ms ({share:.0} %)",
+                    (b - a) * 1e3 / steps as f64
+                )
+            })
+            .collect();
+        println!("  per step: {}", stage_text.join(", "));
+        println!(
+            "SHATTER_BENCH bench=bend threads={threads} ms_per_step={:.4} ns_per_polygon_step={:.4} ns_per_pair_step={:.4} ns_per_beam_step={:.4} steps={steps} polygons={n} beams={beams} pairs={} overlapping={}",
+            per_step * 1e3,
+            ns(n),
+            ns(pairs.0 + pairs.1),
+            ns(beams),
+            pairs.0 + pairs.1,
+            overlaps.0 + overlaps.1
         );
     }
     Ok(())
