@@ -206,6 +206,10 @@ pub fn beam_loads(rest: &BeamRest2, end_i: &BeamEnd2, end_j: &BeamEnd2) -> BeamL
 #[inline]
 pub fn chord_rotation(n0: DVec2, n: DVec2) -> f64 {
     let (sin, cos) = (cross(n0, n), n0.dot(n));
+    if cos > 0.0 && sin.abs() < crate::polygon::TINY_ANGLE {
+        // What the series rounds to, without its subnormal powers.
+        return sin;
+    }
     if cos > 0.0 && sin.abs() <= 1.0 / 32.0 {
         // asin s = s + s³/6 + 3s⁵/40 + 5s⁷/112 + 35s⁹/1152 + 63s¹¹/2816 + …
         let s2 = sin * sin;

@@ -119,15 +119,14 @@ impl OverlapScratch {
         let on_line = tolerances.on_line * scale;
         let (centre, half) = (0.5 * (box_i.0 + box_i.1), 0.5 * (box_i.1 - box_i.0));
         let [a, b] = &mut self.buffers;
-        let n = polygon_i.len();
-        a.vertices[..n].copy_from_slice(polygon_i);
-        a.tags[..n].fill(Outline::I);
-        a.len = n;
         let (mut input, mut output) = (a, b);
+        // Until the first cut the polygon is i itself, read in place.
+        let mut cut = false;
         let distances = &mut self.distances;
         let m = polygon_j.len();
         for k in 0..m {
-            if input.len == 0 {
+            let vertices = if cut { input.vertices() } else { polygon_i };
+            if vertices.is_empty() {
                 break;
             }
             let (p, q) = (polygon_j[k], polygon_j[if k + 1 == m { 0 } else { k + 1 }]);
@@ -148,7 +147,7 @@ impl OverlapScratch {
             let normal = DVec2::new(edge.y, -edge.x);
             let band = on_line * length2.sqrt();
             let mut outside = false;
-            for (d, &v) in distances.iter_mut().zip(input.vertices()) {
+            for (d, &v) in distances.iter_mut().zip(vertices) {
                 *d = normal.dot(v - p);
                 outside |= *d > band;
             }
@@ -158,9 +157,29 @@ impl OverlapScratch {
                     normal,
                     inverse_length2: 1.0 / length2,
                 };
-                clip_buffer(input, distances, &line, band, output);
-                std::mem::swap(&mut input, &mut output);
+                if cut {
+                    let tags = &input.tags;
+                    clip_into(
+                        input.vertices(),
+                        |k| tags[k],
+                        distances,
+                        &line,
+                        band,
+                        output,
+                    );
+                    std::mem::swap(&mut input, &mut output);
+                } else {
+                    clip_into(polygon_i, |_| Outline::I, distances, &line, band, input);
+                    cut = true;
+                }
             }
+        }
+        if !cut {
+            // i lies in j (or they coincide): the overlap is i.
+            let n = polygon_i.len();
+            input.vertices[..n].copy_from_slice(polygon_i);
+            input.tags[..n].fill(Outline::I);
+            input.len = n;
         }
         merge_close_vertices(input, tolerances.min_edge * scale);
         input
@@ -178,12 +197,14 @@ struct Line {
     inverse_length2: f64,
 }
 
-/// [`clip_by_distances`](crate::clip::clip_by_distances) of a [`ClipBuffer`]
-/// by a [`Line`], `distances` and `on_line` in the line's units (the same
-/// cases, in the same order), the new edge tagged [`Outline::J`].
+/// [`clip_by_distances`](crate::clip::clip_by_distances) of the polygon
+/// `vertices` (edge k tagged `tag_of(k)`) by a [`Line`] into `output`,
+/// `distances` and `on_line` in the line's units (the same cases, in the same
+/// order), the new edge tagged [`Outline::J`].
 #[inline]
-fn clip_buffer(
-    input: &ClipBuffer,
+fn clip_into(
+    vertices: &[DVec2],
+    tag_of: impl Fn(usize) -> Outline,
     distances: &[f64; OVERLAP_CAPACITY],
     line: &Line,
     on_line: f64,
@@ -204,13 +225,13 @@ fn clip_buffer(
             Side::On
         }
     };
-    let n = input.len;
+    let n = vertices.len();
     let mut len = 0;
     for k in 0..n {
         let next = if k + 1 == n { 0 } else { k + 1 };
-        let (p, q) = (input.vertices[k], input.vertices[next]);
+        let (p, q) = (vertices[k], vertices[next]);
         let (dp, dq) = (distances[k], distances[next]);
-        let tag = input.tags[k];
+        let tag = tag_of(k);
         let crossing = || {
             let x = p + (q - p) * (dp / (dp - dq));
             // Back onto the line (see clip_by_distances).
@@ -365,6 +386,7 @@ pub fn contact_geometry(
 }
 
 /// [`contact_geometry`] with reused working memory and known bounding boxes.
+#[inline]
 pub fn contact_geometry_in(
     scratch: &mut OverlapScratch,
     polygon_i: Bounded<'_>,
@@ -622,6 +644,7 @@ pub fn polygon_contact(
 }
 
 /// [`polygon_contact`] with reused working memory and known bounding boxes.
+#[inline]
 pub fn polygon_contact_in(
     scratch: &mut OverlapScratch,
     polygon_i: Bounded<'_>,

@@ -49,6 +49,9 @@ pub fn cross(a: DVec2, b: DVec2) -> f64 {
     a.x * b.y - a.y * b.x
 }
 
+/// Below this (2⁻²⁷), sin φ rounds to φ and cos φ to 1.
+pub const TINY_ANGLE: f64 = 1.0 / 134_217_728.0;
+
 /// The rotation (cos φ, sin φ) by `angle` φ (rad), as [`DVec2::from_angle`].
 ///
 /// # Model
@@ -61,6 +64,12 @@ pub fn cross(a: DVec2, b: DVec2) -> f64 {
 pub fn rotation(angle: f64) -> DVec2 {
     if angle.abs() > 1.0 / 32.0 {
         return DVec2::from_angle(angle);
+    }
+    if angle.abs() < TINY_ANGLE {
+        // What the series rounds to; skips the subnormal powers of the
+        // ~1e-200 angles that the numerical precursor of a wave leaves in a
+        // bar at rest (subnormal arithmetic is a hundred times slower).
+        return DVec2::new(1.0, angle);
     }
     let a2 = angle * angle;
     let sin = angle

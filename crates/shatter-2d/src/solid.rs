@@ -452,12 +452,16 @@ fn edge_separates(a: &[DVec2], k: usize, b: &[DVec2], margin: f64) -> bool {
     let edge = a[if k + 1 == a.len() { 0 } else { k + 1 }] - p;
     // Outward normal of a CCW edge (unnormalised).
     let normal = DVec2::new(edge.y, -edge.x);
-    let gap = b
-        .iter()
-        .map(|&q| (q - p).dot(normal))
-        .fold(f64::INFINITY, f64::min);
-    // A positive gap separates whatever the margin: no square root.
-    gap > 0.0 || gap > -margin * normal.length()
+    let mut gap = f64::INFINITY;
+    for &q in b {
+        let d = (q - p).dot(normal);
+        if d < gap {
+            gap = d;
+        }
+    }
+    // gap > −margin |normal|, squared: no square root (neighbours at rest
+    // touch, so the sign of their gap is round-off).
+    gap > 0.0 || gap * gap < margin * margin * normal.length_squared()
 }
 
 /// Angular frequency of the fastest mode of the built bar (rad/s).
