@@ -72,8 +72,6 @@ pub struct Bend {
     pub y_interface: Vec<f64>,
     /// Length of the Voronoi edge each beam crosses (m): its section S/t.
     pub edge_length: Vec<f64>,
-    /// Number of interface (breakable) beams.
-    pub interface_beams: usize,
     /// Broken interface beams so far.
     pub broken: usize,
     /// Largest plate force so far (N), its time and step, and the number of
@@ -248,7 +246,6 @@ impl Bend {
         let dt = std::f64::consts::TAU / (cfg.run.steps_per_period * omega_max);
         solid.params.dt = dt;
         solid.params.beam_damping = 2.0 * cfg.damping.beam_damping_ratio / omega_max;
-        let interface_beams = solid.breakable_beams().len();
         let mut interface_order = solid.breakable_beams().to_vec();
         interface_order.sort_by(|&a, &b| {
             y_interface[a as usize]
@@ -259,7 +256,6 @@ impl Bend {
             solid,
             y_interface,
             edge_length: tessellation.edges.iter().map(|e| e.length).collect(),
-            interface_beams,
             broken: 0,
             peak_force: 0.0,
             peak_time: 0.0,
@@ -328,6 +324,11 @@ impl Bend {
             .map(|&k| self.y_interface[k as usize])
     }
 
+    /// Number of interface (breakable) beams.
+    pub fn interface_beams(&self) -> usize {
+        self.interface_order.len()
+    }
+
     /// True in the step at which the crack tip first reached half the depth.
     pub fn tip_reached_half_height_now(&self) -> bool {
         self.half_height_step == Some(self.solid.step)
@@ -345,17 +346,17 @@ impl Bend {
 
     /// Fraction of the interface beams broken.
     pub fn interface_damage(&self) -> f64 {
-        self.broken as f64 / self.interface_beams.max(1) as f64
+        self.broken as f64 / self.interface_beams().max(1) as f64
     }
 
     /// Fraction of the interface beams broken up to the force peak.
     pub fn damage_before_peak(&self) -> f64 {
-        self.broken_at_peak as f64 / self.interface_beams.max(1) as f64
+        self.broken_at_peak as f64 / self.interface_beams().max(1) as f64
     }
 
     /// Why the run should end now, if it should.
     pub fn stop_reason(&self) -> Option<StopReason> {
-        if self.broken >= self.interface_beams {
+        if self.broken >= self.interface_beams() {
             Some(StopReason::CutThrough)
         } else if self.broken > 0
             && self.solid.step > self.peak_step

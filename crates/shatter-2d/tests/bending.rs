@@ -106,7 +106,7 @@ fn force_rises_peaks_and_falls() {
         bend.peak_force,
         bend.damage_before_peak(),
         bend.broken,
-        bend.interface_beams,
+        bend.interface_beams(),
         forces.last().unwrap(),
         bend.stop_reason()
     );
@@ -117,7 +117,7 @@ fn force_rises_peaks_and_falls() {
     );
     let last = *forces.last().unwrap();
     assert!(
-        last < 0.5 * bend.peak_force || bend.broken == bend.interface_beams,
+        last < 0.5 * bend.peak_force || bend.broken == bend.interface_beams(),
         "final force {last} vs peak {}",
         bend.peak_force
     );

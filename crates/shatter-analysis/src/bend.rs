@@ -1899,20 +1899,6 @@ pub fn bend_stress(
 
 // ---------------------------------------------------------------- plots
 
-/// Okabe–Ito colours by group (as the palette of [`crate::plot`]).
-fn group_color(i: usize) -> (u8, u8, u8) {
-    const COLORS: [(u8, u8, u8); 7] = [
-        (0, 114, 178),
-        (213, 94, 0),
-        (0, 158, 115),
-        (204, 121, 167),
-        (230, 159, 0),
-        (86, 180, 233),
-        (120, 120, 120),
-    ];
-    COLORS[i % COLORS.len()]
-}
-
 fn same_group(limit: &str, m: f64, g: &BendGroup) -> bool {
     limit == g.limit && same_value(m, g.weibull_shape)
 }
@@ -1942,7 +1928,7 @@ pub fn plot_force(runs: &[BendRun], analysis: &ForceAnalysis) -> Figure {
                 .map(|c| (c.time_over_peak, c.force_over_max))
                 .collect();
             let mut s = Series::curve(if k == 0 { g.label() } else { String::new() }, pts);
-            s.color = Some(group_color(gi));
+            s.color = Some(crate::plot::palette_rgb(gi));
             each.series.push(s);
         }
         let rows: Vec<&MeanForceRow> = analysis
@@ -1956,7 +1942,7 @@ pub fn plot_force(runs: &[BendRun], analysis: &ForceAnalysis) -> Figure {
                 .map(|m| (m.time_over_peak, m.force_over_max))
                 .collect(),
         );
-        s.color = Some(group_color(gi));
+        s.color = Some(crate::plot::palette_rgb(gi));
         mean.series.push(s);
     }
     Figure {
@@ -1990,7 +1976,7 @@ pub fn plot_damage(analysis: &DamageAnalysis) -> Figure {
             pts.iter().map(|p| (p.weibull_shape, p.damage)).collect(),
             pts.iter().map(|p| p.damage_err).collect(),
         );
-        s.color = Some(group_color(li));
+        s.color = Some(crate::plot::palette_rgb(li));
         panel.series.push(s);
         let get = |name: &str| {
             analysis
@@ -2015,7 +2001,7 @@ pub fn plot_damage(analysis: &DamageAnalysis) -> Figure {
                 format!("{limit}: B + A m^-mu, mu = {}", short_number(mu)),
                 line,
             );
-            c.color = Some(group_color(li));
+            c.color = Some(crate::plot::palette_rgb(li));
             panel.series.push(c);
         }
     }
@@ -2055,7 +2041,7 @@ fn distribution_panels(
                 own.iter().map(|b| (b.x, b.density)).collect(),
                 own.iter().map(|b| b.density_err).collect(),
             );
-            s.color = Some(group_color(gi));
+            s.color = Some(crate::plot::palette_rgb(gi));
             panel.series.push(s);
             let params: Vec<&FitRow> = fits
                 .iter()
@@ -2074,7 +2060,7 @@ fn distribution_panels(
                 .collect();
             if !line.is_empty() {
                 let mut c = Series::curve("", line);
-                c.color = Some(group_color(gi));
+                c.color = Some(crate::plot::palette_rgb(gi));
                 panel.series.push(c);
             }
         }
@@ -2163,7 +2149,7 @@ pub fn plot_burst_collapse(analysis: &BurstAnalysis) -> Figure {
                 own.iter().map(|p| (p.x_scaled, p.density_scaled)).collect(),
                 own.iter().map(|p| p.density_scaled_err).collect(),
             );
-            s.color = Some(group_color(mi));
+            s.color = Some(crate::plot::palette_rgb(mi));
             panel.series.push(s);
         }
         let form = "f(x) = a x^(-tau) exp(-(x/b)^delta) on the collapsed curve";
@@ -2239,10 +2225,10 @@ pub fn plot_crack(runs: &[BendRun], analysis: &CrackAnalysis) -> Figure {
                 fpz_before = e.fpz_length_after;
             }
             let mut s = Series::curve(label.clone(), tips);
-            s.color = Some(group_color(gi));
+            s.color = Some(crate::plot::palette_rgb(gi));
             tip.series.push(s);
             let mut s = Series::curve(label, fpzs);
-            s.color = Some(group_color(gi));
+            s.color = Some(crate::plot::palette_rgb(gi));
             fpz.series.push(s);
         }
     }
@@ -2276,7 +2262,7 @@ pub fn plot_profile(runs: &[BendRun], analysis: &ProfileAnalysis) -> Figure {
             own.iter().map(|b| (b.r, b.damage)).collect(),
             own.iter().map(|b| b.damage_err).collect(),
         );
-        s.color = Some(group_color(gi));
+        s.color = Some(crate::plot::palette_rgb(gi));
         panel.series.push(s);
         let fits: Vec<&FitRow> = analysis
             .fits
@@ -2291,7 +2277,7 @@ pub fn plot_profile(runs: &[BendRun], analysis: &ProfileAnalysis) -> Figure {
                     .map(|b| (b.r, a * b.r.powf(-rho) * (-b.r / r0).exp()))
                     .collect(),
             );
-            c.color = Some(group_color(gi));
+            c.color = Some(crate::plot::palette_rgb(gi));
             panel.series.push(c);
         }
     }
@@ -2328,7 +2314,7 @@ pub fn plot_stress(runs: &[BendRun], analysis: &StressAnalysis) -> Figure {
             own.iter().map(|b| (b.r, b.stress)).collect(),
             own.iter().map(|b| b.stress_err).collect(),
         );
-        s.color = Some(group_color(gi));
+        s.color = Some(crate::plot::palette_rgb(gi));
         lin.series.push(s.clone());
         let tensile: Vec<&&StressBinRow> = own.iter().filter(|b| b.fitted).collect();
         s.points = tensile.iter().map(|b| (b.r, b.stress)).collect();
@@ -2354,7 +2340,7 @@ pub fn plot_stress(runs: &[BendRun], analysis: &StressAnalysis) -> Figure {
                     .map(|b| (b.r, a * b.r.powf(-w) * (-(b.r / r0).powf(t)).exp()))
                     .collect(),
             );
-            c.color = Some(group_color(gi));
+            c.color = Some(crate::plot::palette_rgb(gi));
             log.series.push(c);
         }
     }

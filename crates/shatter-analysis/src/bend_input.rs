@@ -13,7 +13,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::AnalysisError;
-use crate::input::discover;
+use crate::input::{columns, discover, format_error, read_text};
 
 /// One `shatter bend` run: its scalars.
 #[derive(Debug, Clone, PartialEq)]
@@ -126,17 +126,6 @@ pub struct MapBeam {
     pub axial_stress: f64,
     /// Intact at that moment.
     pub intact: bool,
-}
-
-fn format_error(path: &Path, reason: impl Into<String>) -> AnalysisError {
-    AnalysisError::Format {
-        path: path.to_path_buf(),
-        reason: reason.into(),
-    }
-}
-
-fn read_text(path: &Path) -> Result<String, AnalysisError> {
-    std::fs::read_to_string(path).map_err(|e| AnalysisError::io(path, e))
 }
 
 /// Reads one bend run directory's `summary.json` and `config.toml`.
@@ -265,15 +254,7 @@ impl Table {
             .headers()
             .map_err(|e| format_error(path, e.to_string()))?
             .clone();
-        let columns = names
-            .iter()
-            .map(|name| {
-                header
-                    .iter()
-                    .position(|h| h == *name)
-                    .ok_or_else(|| format_error(path, format!("no column `{name}`")))
-            })
-            .collect::<Result<_, _>>()?;
+        let columns = columns(path, &header, names)?;
         Ok(Table {
             path: path.to_path_buf(),
             reader,

@@ -33,7 +33,7 @@ use shatter_stats::powerlaw::{
 };
 
 use crate::error::AnalysisError;
-use crate::input::discover;
+use crate::input::{discover, format_error, read_text};
 use crate::plot::{Figure, Legend, Panel, Series};
 
 /// Exact ELS avalanche exponent over the whole quasi-static loading (D1).
@@ -98,17 +98,6 @@ pub struct ConstitutivePoint {
     pub stress: f64,
     /// Damage D = broken fibers / N.
     pub damage: f64,
-}
-
-fn format_error(path: &Path, reason: impl Into<String>) -> AnalysisError {
-    AnalysisError::Format {
-        path: path.to_path_buf(),
-        reason: reason.into(),
-    }
-}
-
-fn read_text(path: &Path) -> Result<String, AnalysisError> {
-    std::fs::read_to_string(path).map_err(|e| AnalysisError::io(path, e))
 }
 
 /// Reads the `config.toml` and `summary.json` of one `shatter fbm` run directory.

@@ -206,11 +206,13 @@ pub fn discover(inputs: &[PathBuf]) -> Result<Vec<RunLocation>, AnalysisError> {
     Ok(out)
 }
 
-fn read_text(path: &Path) -> Result<String, AnalysisError> {
+/// The whole text of `path`.
+pub(crate) fn read_text(path: &Path) -> Result<String, AnalysisError> {
     std::fs::read_to_string(path).map_err(|e| AnalysisError::io(path, e))
 }
 
-fn format_error(path: &Path, reason: impl Into<String>) -> AnalysisError {
+/// A file whose contents are not what they should be.
+pub(crate) fn format_error(path: &Path, reason: impl Into<String>) -> AnalysisError {
     AnalysisError::Format {
         path: path.to_path_buf(),
         reason: reason.into(),
@@ -241,7 +243,7 @@ pub fn parse_params(text: &str, path: &Path) -> Result<RunParams, AnalysisError>
 }
 
 /// Column indices of `names` in a CSV header.
-fn columns(
+pub(crate) fn columns(
     path: &Path,
     header: &csv::StringRecord,
     names: &[&str],

@@ -197,8 +197,9 @@ pub(crate) fn short_number(v: f64) -> String {
     }
 }
 
-fn palette(i: usize) -> RGBColor {
-    // Colour-blind-safe (Okabe–Ito) without black, which is kept for fits.
+/// Colour-blind-safe (Okabe–Ito) series colours without black, which is kept
+/// for fits.
+pub(crate) fn palette_rgb(i: usize) -> (u8, u8, u8) {
     const COLORS: [(u8, u8, u8); 7] = [
         (0, 114, 178),
         (213, 94, 0),
@@ -208,7 +209,11 @@ fn palette(i: usize) -> RGBColor {
         (86, 180, 233),
         (120, 120, 120),
     ];
-    let (r, g, b) = COLORS[i % COLORS.len()];
+    COLORS[i % COLORS.len()]
+}
+
+fn palette(i: usize) -> RGBColor {
+    let (r, g, b) = palette_rgb(i);
     RGBColor(r, g, b)
 }
 

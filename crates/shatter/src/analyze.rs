@@ -619,36 +619,47 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
             unreachable!("handled before the impact runs are read")
         }
         All => {
-            // a measurement the runs do not allow is reported and skipped
-            let mut skipped = Vec::new();
-            let mut note = |name: &str, r: Result<(), Failure>| {
-                if let Err(f) = r {
-                    for msg in f.messages {
-                        println!("  skipped: {msg}");
-                        skipped.push(format!("{name}: {msg}"));
-                    }
-                }
-            };
-            note("B1", b1(s, &out));
-            note("B2", b2(s, &out));
-            note("B3", b3(s, &out));
-            note("B4", b4(s, args, &out));
+            let mut skipped = Skipped::default();
+            skipped.note("B1", b1(s, &out));
+            skipped.note("B2", b2(s, &out));
+            skipped.note("B3", b3(s, &out));
+            skipped.note("B4", b4(s, args, &out));
             let alphas = match b5(s, args, &out, true) {
                 Ok(a) => a,
                 Err(f) => {
-                    note("B5", Err(f));
+                    skipped.note("B5", Err(f));
                     Vec::new()
                 }
             };
-            note("B6", b6(s, args, &out, &alphas));
-            note("B7", b7(s, args, &out));
-            if !skipped.is_empty() {
-                println!("skipped {} measurement(s):", skipped.len());
-                for sk in &skipped {
-                    println!("  {sk}");
-                }
-            }
+            skipped.note("B6", b6(s, args, &out, &alphas));
+            skipped.note("B7", b7(s, args, &out));
+            skipped.report();
             Ok(())
+        }
+    }
+}
+
+/// The measurements that `all` / `bend-all` skipped because the runs do not
+/// allow them: each is said when it happens and listed again at the end.
+#[derive(Default)]
+struct Skipped(Vec<String>);
+
+impl Skipped {
+    fn note(&mut self, name: &str, result: Result<(), Failure>) {
+        if let Err(f) = result {
+            for msg in f.messages {
+                println!("  skipped: {msg}");
+                self.0.push(format!("{name}: {msg}"));
+            }
+        }
+    }
+
+    fn report(&self) {
+        if !self.0.is_empty() {
+            println!("skipped {} measurement(s):", self.0.len());
+            for s in &self.0 {
+                println!("  {s}");
+            }
         }
     }
 }

@@ -386,7 +386,7 @@ pub fn execute(
         "omega_max": bend.omega_max,
         "polygons": bend.solid.len(),
         "beams": bend.solid.beams.len(),
-        "interface_beams": bend.interface_beams,
+        "interface_beams": bend.interface_beams(),
         "broken_interface_beams": bend.broken,
         "interface_damage": bend.interface_damage(),
         "peak_force": bend.peak_force,

@@ -10,7 +10,7 @@ use shatter_analysis::bend::{
 use shatter_analysis::fbm::ExponentOptions;
 use shatter_analysis::{BendOptions, BendRun, FitRow, WaitingTimes, load_bend_runs};
 
-use super::{AnalyzeArgs, Measurement, fail, figure, pm, table};
+use super::{AnalyzeArgs, Measurement, Skipped, fail, figure, pm, table};
 use crate::Failure;
 
 fn options(args: &AnalyzeArgs) -> Result<BendOptions, Failure> {
@@ -341,27 +341,14 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
         BendProfile => a5(&runs, &o, &out).map(drop),
         BendStress => a6(&runs, &o, &out).map(drop),
         BendAll => {
-            let mut skipped = Vec::new();
-            let mut note = |name: &str, r: Result<(), Failure>| {
-                if let Err(f) = r {
-                    for msg in f.messages {
-                        println!("  skipped: {msg}");
-                        skipped.push(format!("{name}: {msg}"));
-                    }
-                }
-            };
-            note("A1", a1(&runs, &o, &out).map(drop));
-            note("A2", a2(&runs, &out).map(drop));
-            note("A3", a3(&runs, &o, &out).map(drop));
-            note("A4", a4(&runs, &o, &out).map(drop));
-            note("A5", a5(&runs, &o, &out).map(drop));
-            note("A6", a6(&runs, &o, &out).map(drop));
-            if !skipped.is_empty() {
-                println!("skipped {} measurement(s):", skipped.len());
-                for s in &skipped {
-                    println!("  {s}");
-                }
-            }
+            let mut skipped = Skipped::default();
+            skipped.note("A1", a1(&runs, &o, &out).map(drop));
+            skipped.note("A2", a2(&runs, &out).map(drop));
+            skipped.note("A3", a3(&runs, &o, &out).map(drop));
+            skipped.note("A4", a4(&runs, &o, &out).map(drop));
+            skipped.note("A5", a5(&runs, &o, &out).map(drop));
+            skipped.note("A6", a6(&runs, &o, &out).map(drop));
+            skipped.report();
             Ok(())
         }
         _ => unreachable!("only the bend measurements come here"),
