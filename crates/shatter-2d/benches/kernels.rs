@@ -7,7 +7,10 @@ use glam::DVec2;
 use shatter_2d::beam::{BeamEnd2, BeamMaterial2, BeamRest2, beam_loads};
 use shatter_2d::bending::Bend;
 use shatter_2d::config::BendConfig;
-use shatter_2d::overlap::{BodyState2, ContactLaw2, OverlapScratch, polygon_contact_in};
+use shatter_2d::overlap::{
+    BodyState2, ContactLaw2, CrossingEdges, OverlapScratch, polygon_contact_cached,
+    polygon_contact_in,
+};
 use shatter_2d::polygon::{Bounded, ConvexPolygon, Tolerances};
 use shatter_2d::solid::{axis_separates, separating_axis};
 use shatter_2d::voronoi::{JitteredLattice, Tessellation};
@@ -95,6 +98,28 @@ fn kernels(c: &mut Criterion) {
                 let (i, j) = (Bounded::new(i.vertices()), Bounded::new(j.vertices()));
                 if let Some((g, _)) =
                     polygon_contact_in(&mut scratch, i, j, bi, bj, &law, &tolerances)
+                {
+                    area += g.area;
+                }
+            }
+            black_box(area)
+        })
+    });
+
+    // The same pairs from the crossing edges of a first (clipped) evaluation,
+    // as in every step after the first of a run.
+    let mut edges = vec![CrossingEdges::UNKNOWN; compressed.len()];
+    let per_pair = format!(
+        "polygon_contact from the last step's crossing edges, overlapping neighbours x{}",
+        compressed.len()
+    );
+    c.bench_function(&per_pair, |b| {
+        b.iter(|| {
+            let mut area = 0.0;
+            for (((i, j), (bi, bj)), edges) in compressed.iter().zip(&bodies).zip(&mut edges) {
+                let (i, j) = (Bounded::new(i.vertices()), Bounded::new(j.vertices()));
+                if let Some((g, _)) =
+                    polygon_contact_cached(&mut scratch, i, j, bi, bj, &law, &tolerances, edges)
                 {
                     area += g.area;
                 }

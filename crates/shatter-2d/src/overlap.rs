@@ -42,21 +42,36 @@ pub fn intersection(
     let box_i = bounding_box(polygon_i);
     let overlap = scratch.intersect(polygon_i, box_i, polygon_j, scale, tolerances);
     let mut out = TaggedPolygon::new();
-    for (&v, &tag) in overlap.vertices().iter().zip(overlap.tags()) {
-        out.push(v, tag);
+    for (&v, &code) in overlap.vertices().iter().zip(overlap.tags()) {
+        out.push(v, outline_of(code));
     }
     out
+}
+
+/// Edge codes of the clip buffers: code k < [`J_EDGE`] is edge k of polygon
+/// i (from vertex k to k + 1), code `J_EDGE + k` edge k of polygon j.
+const J_EDGE: u8 = 128;
+
+/// The outline an edge code lies on.
+#[inline]
+fn outline_of(code: u8) -> Outline {
+    if code >= J_EDGE {
+        Outline::J
+    } else {
+        Outline::I
+    }
 }
 
 /// Room for the intersection of two [`crate::polygon::MAX_VERTICES`]-gons
 /// (at most n + m vertices), plus the one slot a clip writes ahead.
 const OVERLAP_CAPACITY: usize = 2 * crate::polygon::MAX_VERTICES + 2;
 
-/// A clip buffer: vertices and the outline of the edge leaving each.
+/// A clip buffer: vertices and the code of the edge leaving each (which
+/// outline and which of its edges, see [`J_EDGE`]).
 #[derive(Clone, Debug)]
 struct ClipBuffer {
     vertices: [DVec2; OVERLAP_CAPACITY],
-    tags: [Outline; OVERLAP_CAPACITY],
+    tags: [u8; OVERLAP_CAPACITY],
     len: usize,
 }
 
@@ -64,7 +79,7 @@ impl ClipBuffer {
     fn new() -> ClipBuffer {
         ClipBuffer {
             vertices: [DVec2::ZERO; OVERLAP_CAPACITY],
-            tags: [Outline::I; OVERLAP_CAPACITY],
+            tags: [0; OVERLAP_CAPACITY],
             len: 0,
         }
     }
@@ -75,7 +90,7 @@ impl ClipBuffer {
     }
 
     #[inline]
-    fn tags(&self) -> &[Outline] {
+    fn tags(&self) -> &[u8] {
         &self.tags[..self.len]
     }
 }
@@ -165,11 +180,20 @@ impl OverlapScratch {
                         distances,
                         &line,
                         band,
+                        J_EDGE + k as u8,
                         output,
                     );
                     std::mem::swap(&mut input, &mut output);
                 } else {
-                    clip_into(polygon_i, |_| Outline::I, distances, &line, band, input);
+                    clip_into(
+                        polygon_i,
+                        |k| k as u8,
+                        distances,
+                        &line,
+                        band,
+                        J_EDGE + k as u8,
+                        input,
+                    );
                     cut = true;
                 }
             }
@@ -178,7 +202,9 @@ impl OverlapScratch {
             // i lies in j (or they coincide): the overlap is i.
             let n = polygon_i.len();
             input.vertices[..n].copy_from_slice(polygon_i);
-            input.tags[..n].fill(Outline::I);
+            for (k, tag) in input.tags[..n].iter_mut().enumerate() {
+                *tag = k as u8;
+            }
             input.len = n;
         }
         merge_close_vertices(input, tolerances.min_edge * scale);
@@ -200,14 +226,15 @@ struct Line {
 /// [`clip_by_distances`](crate::clip::clip_by_distances) of the polygon
 /// `vertices` (edge k tagged `tag_of(k)`) by a [`Line`] into `output`,
 /// `distances` and `on_line` in the line's units (the same cases, in the same
-/// order), the new edge tagged [`Outline::J`].
+/// order), the new edge tagged `new_tag` (the code of the line's edge of j).
 #[inline]
 fn clip_into(
     vertices: &[DVec2],
-    tag_of: impl Fn(usize) -> Outline,
+    tag_of: impl Fn(usize) -> u8,
     distances: &[f64; OVERLAP_CAPACITY],
     line: &Line,
     on_line: f64,
+    new_tag: u8,
     output: &mut ClipBuffer,
 ) {
     #[derive(Clone, Copy, PartialEq, Eq)]
@@ -242,10 +269,10 @@ fn clip_into(
             (Side::Outside, _) => continue,
             (Side::Inside, Side::Outside) => {
                 output.vertices[len + 1] = crossing();
-                output.tags[len + 1] = Outline::J;
+                output.tags[len + 1] = new_tag;
                 (p, tag, 2)
             }
-            (Side::On, Side::Outside) => (p, Outline::J, 1),
+            (Side::On, Side::Outside) => (p, new_tag, 1),
             (_, _) => (p, tag, 1),
         };
         output.vertices[len] = vertex;
@@ -319,7 +346,8 @@ pub fn outline_crossings(
     min_edge: f64,
 ) -> ArrayVec<DVec2, CLIP_CAPACITY> {
     let mut crossings = ArrayVec::new();
-    outline_crossings_in(&overlap.vertices, &overlap.tags, min_edge, &mut crossings);
+    let tags = &overlap.tags;
+    outline_crossings_in(&overlap.vertices, |k| tags[k], min_edge, &mut crossings);
     crossings
 }
 
@@ -327,22 +355,20 @@ pub fn outline_crossings(
 /// (cleared first), without moving a full-capacity list on return.
 fn outline_crossings_in(
     vertices: &[DVec2],
-    tags: &[Outline],
+    outline: impl Fn(usize) -> Outline,
     min_edge: f64,
     crossings: &mut ArrayVec<DVec2, CLIP_CAPACITY>,
 ) {
     crossings.clear();
     let n = vertices.len();
-    for k in 0..n {
-        let incoming = tags[if k == 0 { n - 1 } else { k - 1 }];
-        if incoming != tags[k] {
-            let v = vertices[k];
-            if crossings
+    for (k, &v) in vertices.iter().enumerate() {
+        let incoming = outline(if k == 0 { n - 1 } else { k - 1 });
+        if incoming != outline(k)
+            && crossings
                 .last()
                 .is_none_or(|last| last.distance(v) >= min_edge)
-            {
-                crossings.push(v);
-            }
+        {
+            crossings.push(v);
         }
     }
     while crossings.len() > 1 && crossings[0].distance(crossings[crossings.len() - 1]) < min_edge {
@@ -395,10 +421,93 @@ pub fn contact_geometry_in(
     centroid_j: DVec2,
     tolerances: &Tolerances,
 ) -> Option<ContactGeometry> {
-    let (box_i, (lo_j, hi_j)) = (polygon_i.bounds, polygon_j.bounds);
-    let scale = (box_i.1 - box_i.0)
+    let mut edges = CrossingEdges::UNKNOWN;
+    clipped_geometry(
+        scratch,
+        polygon_i,
+        polygon_j,
+        centroid_i - centroid_j,
+        tolerances,
+        &mut edges,
+    )
+}
+
+/// [`contact_geometry_in`] that first tries the edges on which the outlines
+/// crossed at the last evaluation (`edges`), and updates them.
+///
+/// # Model
+/// The same overlap polygon as the clip (up to round-off), found in O(n + m)
+/// when the crossing structure is unchanged — as it is from one step to the
+/// next for nearly every pair of pressed neighbours: see
+/// [`CrossingEdges`]. When the test fails (the structure changed, a crossing
+/// came near a vertex, vertices came near each other or near the other
+/// outline), the clip of [`contact_geometry`] decides, and its crossing edges
+/// are kept for the next step.
+#[inline]
+pub fn contact_geometry_cached(
+    scratch: &mut OverlapScratch,
+    polygon_i: Bounded<'_>,
+    polygon_j: Bounded<'_>,
+    centroid_i: DVec2,
+    centroid_j: DVec2,
+    tolerances: &Tolerances,
+    edges: &mut CrossingEdges,
+) -> Option<ContactGeometry> {
+    let scale = pair_scale(polygon_i.bounds, polygon_j.bounds);
+    if *edges != CrossingEdges::UNKNOWN
+        && let Some((x1, x2)) = scratch.overlap_from_crossings(
+            polygon_i.vertices,
+            polygon_j.vertices,
+            *edges,
+            scale,
+            tolerances,
+        )
+    {
+        let (area, overlap_centroid) = area_centroid(scratch.buffers[0].vertices());
+        if area <= tolerances.min_area * scale * scale {
+            return None;
+        }
+        return Some(line_geometry(
+            area,
+            overlap_centroid,
+            x1,
+            x2,
+            centroid_i - centroid_j,
+        ));
+    }
+    clipped_geometry(
+        scratch,
+        polygon_i,
+        polygon_j,
+        centroid_i - centroid_j,
+        tolerances,
+        edges,
+    )
+}
+
+/// The scale of a pair: the smaller bounding-box size of the two (m).
+#[inline]
+fn pair_scale(box_i: (DVec2, DVec2), box_j: (DVec2, DVec2)) -> f64 {
+    (box_i.1 - box_i.0)
         .max_element()
-        .min((hi_j - lo_j).max_element());
+        .min((box_j.1 - box_j.0).max_element())
+}
+
+/// The geometry of [`contact_geometry`] by the clip; `edges` gets the
+/// crossing edges of the overlap when its outlines cross in exactly two
+/// points, [`CrossingEdges::UNKNOWN`] otherwise.
+#[inline]
+fn clipped_geometry(
+    scratch: &mut OverlapScratch,
+    polygon_i: Bounded<'_>,
+    polygon_j: Bounded<'_>,
+    centre_line: DVec2,
+    tolerances: &Tolerances,
+    edges: &mut CrossingEdges,
+) -> Option<ContactGeometry> {
+    *edges = CrossingEdges::UNKNOWN;
+    let box_i = polygon_i.bounds;
+    let scale = pair_scale(box_i, polygon_j.bounds);
     let overlap = scratch.intersect(
         polygon_i.vertices,
         box_i,
@@ -415,48 +524,312 @@ pub fn contact_geometry_in(
     }
     let min_edge = tolerances.min_edge * scale;
     let mut crossings = ArrayVec::new();
-    outline_crossings_in(overlap.vertices(), overlap.tags(), min_edge, &mut crossings);
-    let centre_line = centroid_i - centroid_j;
-    let (p1, p2, kind) = match crossings.len() {
-        0 | 1 => (
-            overlap_centroid,
-            overlap_centroid,
-            ContactLineKind::Inclusion,
-        ),
-        2 => (crossings[0], crossings[1], ContactLineKind::Crossing),
+    let tags = overlap.tags();
+    outline_crossings_in(
+        overlap.vertices(),
+        |k| outline_of(tags[k]),
+        min_edge,
+        &mut crossings,
+    );
+    match crossings.len() {
+        0 | 1 => {
+            let length = centre_line.length();
+            let normal = if length > min_edge {
+                centre_line / length
+            } else {
+                DVec2::ZERO
+            };
+            Some(ContactGeometry {
+                area,
+                overlap_centroid,
+                p1: overlap_centroid,
+                p2: overlap_centroid,
+                point: overlap_centroid,
+                normal,
+                kind: ContactLineKind::Inclusion,
+            })
+        }
+        2 => {
+            *edges = CrossingEdges::of(tags);
+            Some(line_geometry(
+                area,
+                overlap_centroid,
+                crossings[0],
+                crossings[1],
+                centre_line,
+            ))
+        }
         _ => {
             let (a, b) = farthest_pair(&crossings);
-            (a, b, ContactLineKind::Widest)
+            let mut geometry = line_geometry(area, overlap_centroid, a, b, centre_line);
+            geometry.kind = ContactLineKind::Widest;
+            Some(geometry)
         }
-    };
-    let (point, normal) = if kind == ContactLineKind::Inclusion {
-        let length = centre_line.length();
-        let normal = if length > min_edge {
-            centre_line / length
-        } else {
-            DVec2::ZERO
-        };
-        (overlap_centroid, normal)
+    }
+}
+
+/// The geometry of an overlap with the contact line P₁P₂ (kind
+/// [`ContactLineKind::Crossing`]): the force acts at the midpoint, along the
+/// perpendicular that points from j toward i (`centre_line` = c_i − c_j).
+/// Symmetric in P₁, P₂ to the last bit.
+#[inline]
+fn line_geometry(
+    area: f64,
+    overlap_centroid: DVec2,
+    p1: DVec2,
+    p2: DVec2,
+    centre_line: DVec2,
+) -> ContactGeometry {
+    let along = (p2 - p1).normalize();
+    // Any perpendicular will do: the centroids fix the sign.
+    let normal = DVec2::new(along.y, -along.x);
+    let normal = if normal.dot(centre_line) < 0.0 {
+        -normal
     } else {
-        let along = (p2 - p1).normalize();
-        // Any perpendicular will do: the centroids fix the sign.
-        let normal = DVec2::new(along.y, -along.x);
-        let normal = if normal.dot(centre_line) < 0.0 {
-            -normal
-        } else {
-            normal
-        };
-        (0.5 * (p1 + p2), normal)
+        normal
     };
-    Some(ContactGeometry {
+    ContactGeometry {
         area,
         overlap_centroid,
         p1,
         p2,
-        point,
+        point: 0.5 * (p1 + p2),
         normal,
-        kind,
-    })
+        kind: ContactLineKind::Crossing,
+    }
+}
+
+/// The edges on which the outlines of two overlapping convex polygons i and
+/// j cross, when they cross in exactly two points: ∂i enters j at X₁, on
+/// edge `a1` of i and edge `b1` of j, and leaves it at X₂, on edge `a2` of i
+/// and `b2` of j (edge k runs from vertex k to k + 1, CCW).
+///
+/// # Model
+/// Given these edges the overlap is X₁, the vertices a1 + 1 … a2 of i, X₂,
+/// the vertices b2 + 1 … b1 of j. That polygon **is** i ∩ j whenever
+/// (checked in O(n + m), [`OverlapScratch::overlap_from_crossings`]):
+/// 1. X₁ (X₂) lies inside both its edges (not within 1e-7 of their ends);
+/// 2. the vertices a1 + 1 … a2 of i lie strictly inside j (beyond the clip's
+///    on-line band of every edge line of j), and b2 + 1 … b1 of j strictly
+///    inside i; with no vertex between, X₂ follows X₁ along edge a1 (X₁
+///    follows X₂ along edge b1);
+/// 3. consecutive vertices are farther apart than the clip's merging length.
+///
+/// Proof: by 1–2 the arc of ∂i from X₁ to X₂ lies in j, with its interior in
+/// the interior of j, so it lies on ∂(i ∩ j); the arc of ∂j from X₂ to X₁
+/// lies in i, so on ∂(i ∩ j) as well, and it meets the first only at X₁, X₂.
+/// Two arcs of the Jordan curve ∂(i ∩ j) that share only their end points
+/// make all of it. Round-off moves the vertices by ulps, as the clip does; 3
+/// keeps the cases where the clip would merge vertices for the clip.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CrossingEdges {
+    pub a1: u8,
+    pub b1: u8,
+    pub a2: u8,
+    pub b2: u8,
+}
+
+impl Default for CrossingEdges {
+    fn default() -> Self {
+        CrossingEdges::UNKNOWN
+    }
+}
+
+impl CrossingEdges {
+    /// Nothing known: the clip decides.
+    pub const UNKNOWN: CrossingEdges = CrossingEdges {
+        a1: u8::MAX,
+        b1: u8::MAX,
+        a2: u8::MAX,
+        b2: u8::MAX,
+    };
+
+    /// The crossing edges read off the edge codes of a clipped overlap whose
+    /// outlines cross exactly twice (UNKNOWN when the codes say otherwise).
+    fn of(tags: &[u8]) -> CrossingEdges {
+        let mut edges = CrossingEdges::UNKNOWN;
+        let mut found = 0;
+        let n = tags.len();
+        for k in 0..n {
+            let (incoming, outgoing) = (tags[if k == 0 { n - 1 } else { k - 1 }], tags[k]);
+            match (outline_of(incoming), outline_of(outgoing)) {
+                (Outline::J, Outline::I) => {
+                    (edges.a1, edges.b1) = (outgoing, incoming - J_EDGE);
+                    found += 1;
+                }
+                (Outline::I, Outline::J) => {
+                    (edges.a2, edges.b2) = (incoming, outgoing - J_EDGE);
+                    found += 1;
+                }
+                _ => {}
+            }
+        }
+        if found == 2 && edges.a1 != u8::MAX && edges.a2 != u8::MAX {
+            edges
+        } else {
+            CrossingEdges::UNKNOWN
+        }
+    }
+}
+
+/// The overlap of i and j built from their [`CrossingEdges`] (its vertices,
+/// X₁ and X₂), or `None` when the edges fail the checks that make it the
+/// intersection — then [`contact_geometry`] must clip.
+pub fn overlap_from_crossings(
+    polygon_i: &[DVec2],
+    polygon_j: &[DVec2],
+    edges: CrossingEdges,
+    tolerances: &Tolerances,
+) -> Option<(Vec<DVec2>, DVec2, DVec2)> {
+    let mut scratch = OverlapScratch::new();
+    let scale = pair_scale(bounding_box(polygon_i), bounding_box(polygon_j));
+    let (x1, x2) =
+        scratch.overlap_from_crossings(polygon_i, polygon_j, edges, scale, tolerances)?;
+    Some((scratch.buffers[0].vertices().to_vec(), x1, x2))
+}
+
+/// The [`CrossingEdges`] of the overlap of i and j found by the clip, or
+/// [`CrossingEdges::UNKNOWN`] when the outlines do not cross in exactly two
+/// points (or do not overlap).
+pub fn crossing_edges(
+    polygon_i: &[DVec2],
+    polygon_j: &[DVec2],
+    tolerances: &Tolerances,
+) -> CrossingEdges {
+    let mut edges = CrossingEdges::UNKNOWN;
+    let centre = |p: &[DVec2]| p.iter().copied().sum::<DVec2>() / p.len() as f64;
+    clipped_geometry(
+        &mut OverlapScratch::new(),
+        Bounded::new(polygon_i),
+        Bounded::new(polygon_j),
+        centre(polygon_i) - centre(polygon_j),
+        tolerances,
+        &mut edges,
+    );
+    edges
+}
+
+/// How far (as a fraction of the edge) a crossing of [`CrossingEdges`] must
+/// stay from the ends of its edges: far above the round-off of the crossing
+/// parameters, even of nearly parallel edges.
+const CROSSING_END: f64 = 1e-7;
+
+/// How many times the clip's merging length consecutive vertices of an
+/// overlap from [`CrossingEdges`] must be apart.
+const SPACING: f64 = 16.0;
+
+/// The crossing X = p + t (q − p) = r + u (s − r) of the segments p→q and
+/// r→s, with t and u, when both lie in (CROSSING_END, 1 − CROSSING_END).
+#[inline]
+fn edge_crossing(p: DVec2, q: DVec2, r: DVec2, s: DVec2) -> Option<(DVec2, f64, f64)> {
+    let (e, f, w) = (q - p, s - r, r - p);
+    let inverse = 1.0 / cross(e, f);
+    let t = cross(w, f) * inverse;
+    let u = cross(w, e) * inverse;
+    let inside = |x: f64| x > CROSSING_END && x < 1.0 - CROSSING_END;
+    // NaN (parallel edges) fails both.
+    (inside(t) && inside(u)).then(|| (p + t * e, t, u))
+}
+
+/// Whether `v` lies strictly inside the convex CCW polygon `polygon`: beyond
+/// the band `on_line` (m) inside the line of every edge, as the clip sees a
+/// vertex it keeps without a cut (a little farther: the band is scaled by
+/// |e_x| + |e_y| ≥ |e|, which needs no square root).
+#[inline]
+fn strictly_inside(v: DVec2, polygon: &[DVec2], on_line: f64) -> bool {
+    let mut inside = true;
+    let mut p = polygon[polygon.len() - 1];
+    for &q in polygon {
+        let edge = q - p;
+        // Distance times |edge| along the outward normal (edge.y, −edge.x).
+        let d = edge.y * (v.x - p.x) - edge.x * (v.y - p.y);
+        inside &= d < -on_line * (edge.x.abs() + edge.y.abs());
+        p = q;
+    }
+    inside
+}
+
+impl OverlapScratch {
+    /// The overlap of i and j built from their [`CrossingEdges`] into the
+    /// first buffer, with X₁ and X₂; `None` when the edges do not pass the
+    /// checks of [`CrossingEdges`] (the clip must decide).
+    fn overlap_from_crossings(
+        &mut self,
+        polygon_i: &[DVec2],
+        polygon_j: &[DVec2],
+        edges: CrossingEdges,
+        scale: f64,
+        tolerances: &Tolerances,
+    ) -> Option<(DVec2, DVec2)> {
+        let (n, m) = (polygon_i.len(), polygon_j.len());
+        let (a1, b1, a2, b2) = (
+            usize::from(edges.a1),
+            usize::from(edges.b1),
+            usize::from(edges.a2),
+            usize::from(edges.b2),
+        );
+        if a1 >= n || a2 >= n || b1 >= m || b2 >= m {
+            return None;
+        }
+        let next = |k: usize, len: usize| if k + 1 == len { 0 } else { k + 1 };
+        let (x1, t1, u1) = edge_crossing(
+            polygon_i[a1],
+            polygon_i[next(a1, n)],
+            polygon_j[b1],
+            polygon_j[next(b1, m)],
+        )?;
+        let (x2, t2, u2) = edge_crossing(
+            polygon_i[a2],
+            polygon_i[next(a2, n)],
+            polygon_j[b2],
+            polygon_j[next(b2, m)],
+        )?;
+        // Vertices a1 + 1 … a2 of i and b2 + 1 … b1 of j.
+        let count_i = if a2 >= a1 { a2 - a1 } else { a2 + n - a1 };
+        let count_j = if b1 >= b2 { b1 - b2 } else { b1 + m - b2 };
+        if (count_i == 0 && t2 <= t1) || (count_j == 0 && u1 <= u2) {
+            return None;
+        }
+        let on_line = tolerances.on_line * scale;
+        let out = &mut self.buffers[0];
+        let mut len = 0;
+        out.vertices[len] = x1;
+        len += 1;
+        let mut k = a1;
+        for _ in 0..count_i {
+            k = next(k, n);
+            let v = polygon_i[k];
+            if !strictly_inside(v, polygon_j, on_line) {
+                return None;
+            }
+            out.vertices[len] = v;
+            len += 1;
+        }
+        out.vertices[len] = x2;
+        len += 1;
+        let mut k = b2;
+        for _ in 0..count_j {
+            k = next(k, m);
+            let v = polygon_j[k];
+            if !strictly_inside(v, polygon_i, on_line) {
+                return None;
+            }
+            out.vertices[len] = v;
+            len += 1;
+        }
+        let spacing = SPACING * tolerances.min_edge * scale;
+        let spacing2 = spacing * spacing;
+        let vertices = &out.vertices[..len];
+        let mut apart = vertices[len - 1].distance_squared(vertices[0]) > spacing2;
+        for pair in vertices.windows(2) {
+            apart &= pair[0].distance_squared(pair[1]) > spacing2;
+        }
+        if !apart {
+            return None;
+        }
+        out.len = len;
+        Some((x1, x2))
+    }
 }
 
 /// The first pair (in outline order) of points at the largest distance.
@@ -641,6 +1014,31 @@ pub fn polygon_contact(
         law,
         tolerances,
     )
+}
+
+/// [`polygon_contact_in`] by [`contact_geometry_cached`].
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn polygon_contact_cached(
+    scratch: &mut OverlapScratch,
+    polygon_i: Bounded<'_>,
+    polygon_j: Bounded<'_>,
+    body_i: &BodyState2,
+    body_j: &BodyState2,
+    law: &ContactLaw2,
+    tolerances: &Tolerances,
+    edges: &mut CrossingEdges,
+) -> Option<(ContactGeometry, ContactLoads2)> {
+    let geometry = contact_geometry_cached(
+        scratch,
+        polygon_i,
+        polygon_j,
+        body_i.centroid,
+        body_j.centroid,
+        tolerances,
+        edges,
+    )?;
+    Some((geometry, contact_loads(&geometry, body_i, body_j, law)))
 }
 
 /// [`polygon_contact`] with reused working memory and known bounding boxes.

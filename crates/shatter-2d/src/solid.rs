@@ -27,7 +27,7 @@ use shatter_core::rng::Streams;
 
 use crate::beam::{BeamEnd2, BeamMaterial2, BeamRest2, Chord, beam_loads_along};
 use crate::overlap::{
-    BodyState2, ContactLaw2, OverlapScratch, polygon_contact, polygon_contact_in,
+    BodyState2, ContactLaw2, CrossingEdges, OverlapScratch, polygon_contact, polygon_contact_cached,
 };
 use crate::polygon::{ConvexPolygon, Outlines, Tolerances, cross};
 use crate::voronoi::Tessellation;
@@ -286,6 +286,9 @@ struct Candidates {
     /// overlapping pair has a non-zero `pair_load`, so a pair that stays
     /// apart costs no store.
     pair_hint: Vec<u8>,
+    /// Per pair, the edges its outlines crossed on when it last overlapped
+    /// (tried first at the next step, see [`CrossingEdges`]).
+    pair_edges: Vec<CrossingEdges>,
     pair_adjacency: Adjacency,
     /// (polygon, plate) pairs, polygon-major.
     plate_pairs: Vec<(u32, u32)>,
@@ -668,6 +671,9 @@ impl Solid {
         c.pair_load.resize(c.list.pairs.len(), PairLoad::default());
         c.pair_hint.clear();
         c.pair_hint.resize(c.list.pairs.len(), 0);
+        c.pair_edges.clear();
+        c.pair_edges
+            .resize(c.list.pairs.len(), CrossingEdges::UNKNOWN);
         c.pair_adjacency
             .build(x.len(), c.list.pairs.iter().copied());
         c.plate_pairs.clear();
@@ -907,10 +913,13 @@ impl Solid {
         c.pair_load
             .par_chunks_mut(MIN_PAR_LEN)
             .zip(c.pair_hint.par_chunks_mut(MIN_PAR_LEN))
+            .zip(c.pair_edges.par_chunks_mut(MIN_PAR_LEN))
             .zip(c.list.pairs.par_chunks(MIN_PAR_LEN))
-            .for_each(|((loads, hints), pairs)| {
+            .for_each(|(((loads, hints), edges), pairs)| {
                 let mut scratch = OverlapScratch::new();
-                for ((load, hint), &(i, j)) in loads.iter_mut().zip(hints).zip(pairs) {
+                for (((load, hint), edges), &(i, j)) in
+                    loads.iter_mut().zip(hints).zip(edges).zip(pairs)
+                {
                     let (i, j) = (i as usize, j as usize);
                     // Bounding circles apart (with a slack far above
                     // round-off): the polygons are, too.
@@ -936,7 +945,7 @@ impl Solid {
                         }
                     }
                     let (a, b) = (world.bounded(i), world.bounded(j));
-                    let contact = polygon_contact_in(
+                    let contact = polygon_contact_cached(
                         &mut scratch,
                         a,
                         b,
@@ -944,6 +953,7 @@ impl Solid {
                         &this.body(j),
                         law,
                         tol,
+                        edges,
                     );
                     (*hint, *load) = contact.map_or((0, PairLoad::default()), |(_, l)| {
                         let load = PairLoad {
