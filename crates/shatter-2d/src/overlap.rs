@@ -607,7 +607,7 @@ fn line_geometry(
 /// # Model
 /// Given these edges the overlap is X₁, the vertices a1 + 1 … a2 of i, X₂,
 /// the vertices b2 + 1 … b1 of j. That polygon **is** i ∩ j whenever
-/// (checked in O(n + m), [`OverlapScratch::overlap_from_crossings`]):
+/// (checked in O(n + m), [`overlap_from_crossings`]):
 /// 1. X₁ (X₂) lies inside both its edges (not within 1e-7 of their ends);
 /// 2. the vertices a1 + 1 … a2 of i lie strictly inside j (beyond the clip's
 ///    on-line band of every edge line of j), and b2 + 1 … b1 of j strictly
