@@ -276,20 +276,25 @@ impl FitContext<'_> {
     }
 
     /// Rows of a least-squares fit, parameters renamed by `names` (fit name,
-    /// reported name) in that order.
+    /// reported name) in that order; a parameter whose error is not below its
+    /// magnitude is marked not determined ([`UNDETERMINED`]).
     fn least_squares(&self, fit: &FitResult, names: &[(&str, &str)]) -> Vec<FitRow> {
-        let note = if fit.converged {
-            String::new()
+        let converged = if fit.converged {
+            None
         } else {
-            "Levenberg-Marquardt did not converge".to_string()
+            Some("Levenberg-Marquardt did not converge")
         };
         names
             .iter()
             .filter_map(|(from, to)| {
                 let (v, e) = fit.get(from)?;
+                let notes: Vec<&str> = converged
+                    .into_iter()
+                    .chain((!is_determined(v, e)).then_some(UNDETERMINED))
+                    .collect();
                 Some(FitRow {
                     reduced_chi2: fit.reduced_chi2(),
-                    note: note.clone(),
+                    note: notes.join("; "),
                     ..self.row(to, v, e)
                 })
             })
@@ -319,6 +324,17 @@ impl FitContext<'_> {
             self.row("ks", fit.ks, f64::NAN),
         ]
     }
+}
+
+/// The note of a fitted parameter the data do not determine.
+pub const UNDETERMINED: &str = "not determined: error >= |value|";
+
+/// Whether a fitted value is determined by the data: a finite value with a
+/// finite standard error below its magnitude (a 1σ interval that excludes
+/// zero). A fit that returns, say, a = 1e20 ± 1e25 has found a flat
+/// direction of χ², not a number to report.
+pub fn is_determined(value: f64, error: f64) -> bool {
+    value.is_finite() && error.is_finite() && error < value.abs()
 }
 
 /// Smallest tail of an MLE over `n` samples: the configured one, but at most
@@ -627,8 +643,13 @@ fn fit_damage(ctx: &FitContext, pts: &[&DamageRow]) -> Vec<FitRow> {
             let mut rows = ctx.least_squares(&fit, &[("c", "B"), ("a", "A"), ("mu", "mu")]);
             if !weighted {
                 for r in &mut rows {
-                    r.note =
-                        "unweighted (some m has a single run): errors from the scatter".to_string();
+                    let unweighted =
+                        "unweighted (some m has a single run): errors from the scatter";
+                    r.note = if r.note.is_empty() {
+                        unweighted.to_string()
+                    } else {
+                        format!("{}; {unweighted}", r.note)
+                    };
                 }
             }
             rows
@@ -2592,6 +2613,9 @@ mod tests {
         assert!((get("A").value - 0.5).abs() < 1e-6);
         assert!((get("mu").value - 0.8).abs() < 1e-6);
         assert!(get("mu").error > 0.0 && get("mu").error < 0.5);
+        for name in ["B", "A", "mu"] {
+            assert!(get(name).note.is_empty(), "{:?}", get(name));
+        }
         // three m values: no fit, and it says why
         let bending: Vec<&FitRow> = a.fits.iter().filter(|f| f.limit == "bending").collect();
         assert_eq!(bending.len(), 1);
@@ -2601,6 +2625,51 @@ mod tests {
             "{}",
             bending[0].note
         );
+    }
+
+    #[test]
+    fn damage_fit_flags_parameters_the_data_do_not_determine() {
+        // D flat within noise of ±0.02 over m: B ≈ 0.3 is measured, A and μ
+        // are not (any small A with any μ fits); their rows must say so.
+        let mut runs = Vec::new();
+        for (m, d) in [
+            (1.5, 0.31),
+            (2.0, 0.29),
+            (3.0, 0.30),
+            (5.0, 0.31),
+            (10.0, 0.29),
+        ] {
+            runs.push(run_with_damage("stretching", m, d + 0.02));
+            runs.push(run_with_damage("stretching", m, d - 0.02));
+        }
+        let a = bend_damage(&runs);
+        let get = |name: &str| a.fits.iter().find(|f| f.parameter == name).unwrap();
+        let b = get("B");
+        assert!(is_determined(b.value, b.error), "{b:?}");
+        assert!((b.value - 0.3).abs() < 0.05, "{b:?}");
+        let undetermined = ["B", "A", "mu"]
+            .iter()
+            .filter(|n| get(n).note.contains(UNDETERMINED))
+            .count();
+        assert!(undetermined >= 1, "{:?}", a.fits);
+        for name in ["B", "A", "mu"] {
+            let f = get(name);
+            assert_eq!(
+                f.note.contains(UNDETERMINED),
+                !is_determined(f.value, f.error),
+                "{f:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn is_determined_needs_an_error_below_the_magnitude() {
+        assert!(is_determined(0.5, 0.1));
+        assert!(is_determined(-0.5, 0.1));
+        assert!(!is_determined(1e20, 1e25));
+        assert!(!is_determined(0.0, 0.0));
+        assert!(!is_determined(0.5, f64::NAN));
+        assert!(!is_determined(f64::INFINITY, 1.0));
     }
 
     #[test]

@@ -95,8 +95,13 @@ fn print_fits(fits: &[&FitRow]) {
         } else {
             String::new()
         };
+        let note = if f.note.contains(bend::UNDETERMINED) {
+            " (not determined)"
+        } else {
+            ""
+        };
         println!(
-            "      {:<8} = {}{ci}{chi}",
+            "      {:<8} = {}{ci}{chi}{note}",
             f.parameter,
             pm(f.value, f.error)
         );
