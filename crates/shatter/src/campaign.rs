@@ -11,6 +11,7 @@ mod collect;
 mod experiment;
 mod layout;
 mod manifest;
+mod slurm;
 mod spec;
 mod sweep;
 

@@ -17,6 +17,7 @@ use shatter_io::rundir::{write_atomic, write_json};
 
 use super::layout::{DEFAULT_ROOT, Layout};
 use super::manifest::Manifest;
+use super::slurm;
 use super::spec::{Campaign, Point};
 use crate::Failure;
 
@@ -40,6 +41,33 @@ pub struct SweepArgs {
     /// Check the campaign and list its points and what would run; write nothing.
     #[arg(long)]
     pub dry_run: bool,
+    /// Do not run here: write the campaign as a Slurm job array
+    /// (slurm/sweep.sbatch in the campaign directory, one array task per
+    /// --points-per-task points not finished yet).
+    #[arg(long, conflicts_with = "dry_run")]
+    pub slurm: bool,
+    /// With --slurm: submit the script with sbatch.
+    #[arg(long, requires = "slurm")]
+    pub submit: bool,
+    /// With --slurm: one more #SBATCH line, an option as sbatch takes it
+    /// (repeatable), e.g. --sbatch=--time=02:00:00 --sbatch=--partition=short.
+    #[arg(
+        long,
+        value_name = "OPTION",
+        allow_hyphen_values = true,
+        requires = "slurm"
+    )]
+    pub sbatch: Vec<String>,
+    /// With --slurm: at most this many array tasks at once (Slurm's %K).
+    #[arg(long, requires = "slurm")]
+    pub max_running: Option<usize>,
+    /// Points per array task, run one after another (with --slurm and --task).
+    #[arg(long, default_value_t = 1)]
+    pub points_per_task: usize,
+    /// Run only the points of this array task, in a campaign directory that
+    /// --slurm wrote (what the batch script calls, with $SLURM_ARRAY_TASK_ID).
+    #[arg(long, conflicts_with_all = ["slurm", "dry_run"])]
+    pub task: Option<usize>,
 }
 
 /// Runs `shatter sweep`. Exit codes: 2 for a bad campaign file or directory
@@ -54,6 +82,16 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
     };
+    if args.points_per_task == 0 {
+        return Err(Failure::input(
+            "--points-per-task 0 is not allowed: expected an integer >= 1",
+        ));
+    }
+    if args.max_running == Some(0) {
+        return Err(Failure::input(
+            "--max-running 0 is not allowed: expected an integer >= 1",
+        ));
+    }
     let campaign = Campaign::load(&args.file)?;
     let points = campaign.points();
     campaign.validate(&points)?;
@@ -63,10 +101,45 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
         .clone()
         .unwrap_or_else(|| Path::new(DEFAULT_ROOT).join(&campaign.name));
     let layout = Layout::new(root);
-    check_directory(&layout, &manifest)?;
+    let has_manifest = check_directory(&layout, &manifest)?;
     if args.dry_run {
         print_plan(&campaign, &points, &layout);
         return Ok(());
+    }
+    let exe = std::env::current_exe()
+        .map_err(|e| Failure::run(format!("cannot find the shatter executable: {e}")))?;
+    if let Some(task) = args.task {
+        if !has_manifest {
+            return Err(Failure::input(format!(
+                "{} holds no campaign yet: --task runs a slice of a campaign that \
+                 `shatter sweep FILE --slurm` wrote",
+                layout.root().display()
+            )));
+        }
+        let range = slurm::task_points(task, args.points_per_task, points.len());
+        if range.is_empty() {
+            return Err(Failure::input(format!(
+                "--task {task} is beyond the campaign: {} points, {} per task, so tasks 0 to {}",
+                points.len(),
+                args.points_per_task,
+                points.len().div_ceil(args.points_per_task) - 1
+            )));
+        }
+        let todo = prepare_points(&layout, &points[range.clone()])?;
+        // No campaign lock: the array's tasks share the directory, each
+        // touching only its own points.
+        let stdin = File::open("/dev/null")?;
+        let runner = Runner {
+            campaign: &campaign,
+            points: &points,
+            total: range.len(),
+            layout: &layout,
+            exe,
+            jobs: 1,
+            quiet: args.quiet,
+            lock: &stdin,
+        };
+        return runner.run(todo);
     }
 
     fs::create_dir_all(layout.root()).map_err(|e| {
@@ -80,18 +153,59 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     if !check_directory(&layout, &manifest)? {
         write_json(&layout.manifest(), &manifest)?;
     }
+    if args.slurm {
+        return submit_array(args, &campaign, &points, &layout, &exe);
+    }
     let todo = prepare(&layout, &points)?;
     let runner = Runner {
         campaign: &campaign,
         points: &points,
+        total: points.len(),
         layout: &layout,
-        exe: std::env::current_exe()
-            .map_err(|e| Failure::run(format!("cannot find the shatter executable: {e}")))?,
+        exe,
         jobs,
         quiet: args.quiet,
         lock: &lock,
     };
     runner.run(todo)
+}
+
+/// `--slurm`: the batch script of the points not finished yet (and, with
+/// `--submit`, its submission). Leaves running or interrupted points alone:
+/// an earlier array may still be at work.
+fn submit_array(
+    args: &SweepArgs,
+    campaign: &Campaign,
+    points: &[Point],
+    layout: &Layout,
+    exe: &Path,
+) -> Result<(), Failure> {
+    let tasks = slurm::unfinished_tasks(layout, points, args.points_per_task);
+    if tasks.is_empty() {
+        println!(
+            "campaign {}: all {} points finished in {}; nothing to submit",
+            campaign.name,
+            points.len(),
+            layout.root().display()
+        );
+        return Ok(());
+    }
+    let absolute = |path: &Path| {
+        fs::canonicalize(path)
+            .map_err(|e| Failure::input(format!("cannot resolve {}: {e}", path.display())))
+    };
+    let (file, root) = (absolute(&args.file)?, absolute(layout.root())?);
+    let script = slurm::BatchScript {
+        campaign,
+        file: &file,
+        root: &root,
+        exe,
+        tasks: &tasks,
+        per_task: args.points_per_task,
+        max_running: args.max_running,
+        sbatch: &args.sbatch,
+    };
+    slurm::write_and_submit(&script, args.submit)
 }
 
 /// Checks that the campaign directory is absent, empty, or holds this very
@@ -187,6 +301,29 @@ fn lock(layout: &Layout, quiet: bool) -> Result<File, Failure> {
     Ok(file)
 }
 
+/// [`prepare`] for some points only (an array task's): removes what their
+/// interrupted runs left and returns those not finished.
+fn prepare_points(layout: &Layout, points: &[Point]) -> Result<VecDeque<usize>, Failure> {
+    fs::create_dir_all(layout.points())?;
+    let mut todo = VecDeque::new();
+    for point in points {
+        let partial = layout.partial(&point.dir);
+        if partial.exists() {
+            fs::remove_dir_all(&partial)?;
+        }
+        let _ = fs::remove_file(layout.partial_log(&point.dir));
+        if layout.is_finished(&point.dir) {
+            continue;
+        }
+        let path = layout.point(&point.dir);
+        if path.exists() {
+            fs::remove_dir_all(&path)?;
+        }
+        todo.push_back(point.index);
+    }
+    Ok(todo)
+}
+
 /// Removes what interrupted runs left behind and returns the points to run.
 fn prepare(layout: &Layout, points: &[Point]) -> Result<VecDeque<usize>, Failure> {
     let dir = layout.points();
@@ -269,6 +406,8 @@ struct Failed {
 struct Runner<'a> {
     campaign: &'a Campaign,
     points: &'a [Point],
+    /// The points this runner is responsible for (all, or an array task's).
+    total: usize,
     layout: &'a Layout,
     exe: PathBuf,
     jobs: usize,
@@ -285,7 +424,7 @@ impl Runner<'_> {
                 interrupts.fetch_add(1, Ordering::SeqCst);
             });
         }
-        let total = self.points.len();
+        let total = self.total;
         let already = total - queue.len();
         let bar = self.progress_bar(total, already);
         let started = Instant::now();
