@@ -749,6 +749,35 @@ fn strictly_inside(v: DVec2, polygon: &[DVec2], on_line: f64) -> bool {
     inside
 }
 
+/// Appends to `out` the crossing `start`, then the `count` vertices of
+/// `polygon` that follow vertex `from`: one arc of the overlap's outline.
+/// False (and `out` unfinished) as soon as one of those vertices is not
+/// [`strictly_inside`] `other`.
+#[inline]
+fn push_arc(
+    out: &mut ClipBuffer,
+    start: DVec2,
+    polygon: &[DVec2],
+    from: usize,
+    count: usize,
+    other: &[DVec2],
+    on_line: f64,
+) -> bool {
+    out.vertices[out.len] = start;
+    out.len += 1;
+    let mut k = from;
+    for _ in 0..count {
+        k = if k + 1 == polygon.len() { 0 } else { k + 1 };
+        let v = polygon[k];
+        if !strictly_inside(v, other, on_line) {
+            return false;
+        }
+        out.vertices[out.len] = v;
+        out.len += 1;
+    }
+    true
+}
+
 impl OverlapScratch {
     /// The overlap of i and j built from their [`CrossingEdges`] into the
     /// first buffer, with X₁ and X₂; `None` when the edges do not pass the
@@ -792,31 +821,13 @@ impl OverlapScratch {
         }
         let on_line = tolerances.on_line * scale;
         let out = &mut self.buffers[0];
-        let mut len = 0;
-        out.vertices[len] = x1;
-        len += 1;
-        let mut k = a1;
-        for _ in 0..count_i {
-            k = next(k, n);
-            let v = polygon_i[k];
-            if !strictly_inside(v, polygon_j, on_line) {
-                return None;
-            }
-            out.vertices[len] = v;
-            len += 1;
+        out.len = 0;
+        if !push_arc(out, x1, polygon_i, a1, count_i, polygon_j, on_line)
+            || !push_arc(out, x2, polygon_j, b2, count_j, polygon_i, on_line)
+        {
+            return None;
         }
-        out.vertices[len] = x2;
-        len += 1;
-        let mut k = b2;
-        for _ in 0..count_j {
-            k = next(k, m);
-            let v = polygon_j[k];
-            if !strictly_inside(v, polygon_i, on_line) {
-                return None;
-            }
-            out.vertices[len] = v;
-            len += 1;
-        }
+        let len = out.len;
         let spacing = SPACING * tolerances.min_edge * scale;
         let spacing2 = spacing * spacing;
         let vertices = &out.vertices[..len];
@@ -827,7 +838,6 @@ impl OverlapScratch {
         if !apart {
             return None;
         }
-        out.len = len;
         Some((x1, x2))
     }
 }

@@ -12,35 +12,15 @@ use shatter_2d::polygon::{Bounded, ConvexPolygon, Tolerances, area_centroid};
 use shatter_2d::voronoi::{JitteredLattice, Tessellation};
 use shatter_core::rng::Streams;
 
+mod common;
+use common::random_polygon;
+
 /// Agreement with the clip: areas to 1e-12 of the smaller polygon (round-off
 /// of two shoelace sums over different vertex orders), crossing points to
 /// 1e-9 of the polygon size (the crossing of two nearly parallel edges is
 /// ill-conditioned in both methods alike).
 const AREA: f64 = 1e-12;
 const POINT: f64 = 1e-9;
-
-fn random_polygon() -> impl Strategy<Value = ConvexPolygon> {
-    (
-        3usize..9,
-        0.3f64..1.5,
-        0.4f64..1.0,
-        0.0f64..std::f64::consts::TAU,
-        0.0f64..std::f64::consts::TAU,
-        -1.0f64..1.0,
-        -1.0f64..1.0,
-    )
-        .prop_map(|(n, r, aspect, phase, turn, x, y)| {
-            let base = ConvexPolygon::regular(n, DVec2::ZERO, r, phase);
-            let squashed: Vec<DVec2> = base
-                .vertices()
-                .iter()
-                .map(|v| DVec2::new(v.x, aspect * v.y))
-                .collect();
-            ConvexPolygon::new(&squashed)
-                .unwrap()
-                .transformed(turn, DVec2::new(x, y))
-        })
-}
 
 fn clip(i: &ConvexPolygon, j: &ConvexPolygon) -> Option<ContactGeometry> {
     contact_geometry(

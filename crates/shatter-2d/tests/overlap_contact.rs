@@ -11,6 +11,9 @@ use shatter_2d::overlap::{
 };
 use shatter_2d::polygon::{ConvexPolygon, Tolerances, cross};
 
+mod common;
+use common::random_polygon;
+
 /// Hand-computed cases are exact to a few ulps; 1e-12 per VALIDATION.md.
 const EXACT: f64 = 1e-12;
 
@@ -322,31 +325,6 @@ fn damping_and_friction() {
         "{sliding:?}"
     );
     assert!(sliding.dissipation > 0.0);
-}
-
-/// A random convex polygon: a regular polygon under a random affine map of
-/// positive determinant (which keeps convexity and orientation).
-fn random_polygon() -> impl Strategy<Value = ConvexPolygon> {
-    (
-        3usize..9,
-        0.3f64..1.5,
-        0.4f64..1.0,
-        0.0f64..std::f64::consts::TAU,
-        0.0f64..std::f64::consts::TAU,
-        -1.0f64..1.0,
-        -1.0f64..1.0,
-    )
-        .prop_map(|(n, r, aspect, phase, turn, x, y)| {
-            let base = ConvexPolygon::regular(n, DVec2::ZERO, r, phase);
-            let squashed: Vec<DVec2> = base
-                .vertices()
-                .iter()
-                .map(|v| DVec2::new(v.x, aspect * v.y))
-                .collect();
-            ConvexPolygon::new(&squashed)
-                .unwrap()
-                .transformed(turn, DVec2::new(x, y))
-        })
 }
 
 proptest! {

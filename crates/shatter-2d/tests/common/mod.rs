@@ -1,0 +1,30 @@
+//! Helpers shared by the integration tests of shatter-2d.
+
+use glam::DVec2;
+use proptest::prelude::*;
+use shatter_2d::polygon::ConvexPolygon;
+
+/// A random convex polygon: a regular polygon under a random affine map of
+/// positive determinant (which keeps convexity and orientation).
+pub fn random_polygon() -> impl Strategy<Value = ConvexPolygon> {
+    (
+        3usize..9,
+        0.3f64..1.5,
+        0.4f64..1.0,
+        0.0f64..std::f64::consts::TAU,
+        0.0f64..std::f64::consts::TAU,
+        -1.0f64..1.0,
+        -1.0f64..1.0,
+    )
+        .prop_map(|(n, r, aspect, phase, turn, x, y)| {
+            let base = ConvexPolygon::regular(n, DVec2::ZERO, r, phase);
+            let squashed: Vec<DVec2> = base
+                .vertices()
+                .iter()
+                .map(|v| DVec2::new(v.x, aspect * v.y))
+                .collect();
+            ConvexPolygon::new(&squashed)
+                .unwrap()
+                .transformed(turn, DVec2::new(x, y))
+        })
+}
