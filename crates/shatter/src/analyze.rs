@@ -214,6 +214,16 @@ pub(crate) fn pm(value: f64, err: f64) -> String {
     }
 }
 
+/// [`pm`] of a fitted parameter, marked "(not determined)" when its error is
+/// not below its magnitude ([`shatter_analysis::bend::is_determined`]).
+pub(crate) fn fit_pm(value: f64, err: f64) -> String {
+    if shatter_analysis::bend::is_determined(value, err) {
+        pm(value, err)
+    } else {
+        format!("{} (not determined)", pm(value, err))
+    }
+}
+
 fn mm(radius: f64) -> String {
     format!("{:.4} mm", radius * 1e3)
 }
@@ -288,7 +298,7 @@ fn b2(s: &mut Shared, out: &Path) -> Result<(), Failure> {
         println!(
             "  R = {}: v_c = {} m/s{} (peak <m> = {:.4e} kg, {} velocities)",
             mm(c.radius),
-            pm(c.vc, c.vc_err),
+            fit_pm(c.vc, c.vc_err),
             if c.bracketed {
                 ""
             } else {
@@ -344,7 +354,7 @@ fn b3(s: &mut Shared, out: &Path) -> Result<(), Failure> {
             "  {:<8} {:<20} {}",
             e.parameter,
             e.method,
-            pm(e.value, e.error)
+            fit_pm(e.value, e.error)
         );
     }
     Ok(())
@@ -388,16 +398,16 @@ fn b4(s: &mut Shared, args: &AnalyzeArgs, out: &Path) -> Result<(), Failure> {
             p.velocity,
             p.fragments,
             p.single_particle_fraction,
-            pm(p.tau, p.tau_err),
+            fit_pm(p.tau, p.tau_err),
         );
     }
     match (&result.collapse, &result.collapse_error) {
         (Some(c), _) => println!(
             "  collapse of {} curves: kappa = {}, delta = {}; tau kappa = {} (δ = τκ?)",
             c.curves,
-            pm(c.kappa, c.kappa_err),
-            pm(c.delta, c.delta_err),
-            pm(c.tau_kappa, c.tau_kappa_err)
+            fit_pm(c.kappa, c.kappa_err),
+            fit_pm(c.delta, c.delta_err),
+            fit_pm(c.tau_kappa, c.tau_kappa_err)
         ),
         (None, Some(e)) => println!("  no collapse: {e}"),
         (None, None) => {}
@@ -446,10 +456,10 @@ fn b5(
             println!(
                 "  {} v_c: xi = {}, eta = {} (eta from t_c: {}), alpha = xi - eta = {}",
                 c.regime,
-                pm(c.xi, c.xi_err),
-                pm(c.eta, c.eta_err),
-                pm(c.eta_from_t_c, c.eta_from_t_c_err),
-                pm(c.alpha, c.alpha_err)
+                fit_pm(c.xi, c.xi_err),
+                fit_pm(c.eta, c.eta_err),
+                fit_pm(c.eta_from_t_c, c.eta_from_t_c_err),
+                fit_pm(c.alpha, c.alpha_err)
             );
         }
         for n in &result.notes {
@@ -489,14 +499,14 @@ fn b6(
             .iter()
             .find(|a| a.0 == f.regime)
             .map_or(String::new(), |a| {
-                format!("; B5 xi - eta = {}", pm(a.1, a.2))
+                format!("; B5 xi - eta = {}", fit_pm(a.1, a.2))
             });
         println!(
             "  R = {}, {} v_c (v_c = {:.4}): D_tot ∝ v^alpha, alpha = {}{b5}",
             mm(f.radius),
             f.regime,
             f.vc,
-            pm(f.alpha, f.alpha_err)
+            fit_pm(f.alpha, f.alpha_err)
         );
     }
     if fits.is_empty() {
@@ -548,10 +558,10 @@ fn b7(s: &mut Shared, args: &AnalyzeArgs, out: &Path) -> Result<(), Failure> {
         println!(
             "  R = {}: h ∝ v0^{} (Hertz 0.8), C_h = {:.4e} (Hertz {:.4e}); tau ∝ v0^{} (Hertz -0.2), C_tau = {:.4e} (Hertz {:.4e})",
             mm(f.radius),
-            pm(f.compression_exponent, f.compression_exponent_err),
+            fit_pm(f.compression_exponent, f.compression_exponent_err),
             f.compression_prefactor,
             f.hertz_compression_prefactor,
-            pm(f.contact_exponent, f.contact_exponent_err),
+            fit_pm(f.contact_exponent, f.contact_exponent_err),
             f.contact_prefactor,
             f.hertz_contact_prefactor
         );
@@ -756,4 +766,17 @@ fn fbm(args: &AnalyzeArgs) -> Result<(), Failure> {
         println!("  note: {n}");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fitted_values_with_errors_above_them_are_marked() {
+        assert_eq!(fit_pm(0.5, 0.1), "0.5000 ± 1.00e-1");
+        assert_eq!(fit_pm(0.1222, 1.2), "0.1222 ± 1.20e0 (not determined)");
+        assert!(fit_pm(1e20, 1e25).ends_with("(not determined)"));
+        assert!(fit_pm(0.5, f64::NAN).ends_with("(not determined)"));
+    }
 }
