@@ -215,9 +215,10 @@ pub(crate) fn pm(value: f64, err: f64) -> String {
 }
 
 /// [`pm`] of a fitted parameter, marked "(not determined)" when its error is
-/// not below its magnitude ([`shatter_analysis::bend::is_determined`]).
+/// not below its magnitude ([`shatter_analysis::bend::is_determined`]); a
+/// value without an error estimate prints alone, as with [`pm`].
 pub(crate) fn fit_pm(value: f64, err: f64) -> String {
-    if shatter_analysis::bend::is_determined(value, err) {
+    if err.is_nan() || shatter_analysis::bend::is_determined(value, err) {
         pm(value, err)
     } else {
         format!("{} (not determined)", pm(value, err))
@@ -777,6 +778,7 @@ mod tests {
         assert_eq!(fit_pm(0.5, 0.1), "0.5000 ± 1.00e-1");
         assert_eq!(fit_pm(0.1222, 1.2), "0.1222 ± 1.20e0 (not determined)");
         assert!(fit_pm(1e20, 1e25).ends_with("(not determined)"));
-        assert!(fit_pm(0.5, f64::NAN).ends_with("(not determined)"));
+        assert_eq!(fit_pm(0.5, f64::NAN), "0.5000");
+        assert!(fit_pm(f64::NAN, 0.1).ends_with("(not determined)"));
     }
 }
