@@ -110,9 +110,10 @@ impl BatchScript<'_> {
         )
         .unwrap();
         s.push_str("#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n");
+        // sbatch splits #SBATCH lines at blanks unless double-quoted.
         writeln!(
             s,
-            "#SBATCH --output={}/%A_%a.out",
+            "#SBATCH --output=\"{}/%A_%a.out\"",
             logs_dir(self.root).display()
         )
         .unwrap();
