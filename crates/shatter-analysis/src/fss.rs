@@ -65,6 +65,9 @@ pub struct ExponentRow {
     pub value: f64,
     /// One-sigma uncertainty.
     pub error: f64,
+    /// Whether the data determine it: a finite error below |value|
+    /// ([`crate::bend::is_determined`]; NaN errors count as not determined).
+    pub determined: bool,
 }
 
 /// One point of a collapse, raw and rescaled.
@@ -204,6 +207,7 @@ impl FssAnalysis {
             method: m.into(),
             value,
             error,
+            determined: crate::bend::is_determined(value, error),
         };
         let mut out = Vec::new();
         if let Some(f) = &self.vc_fit {

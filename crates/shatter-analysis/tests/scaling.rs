@@ -81,6 +81,15 @@ fn finite_size_scaling_recovers_the_exponents() {
     );
     let rows = result.exponent_rows();
     assert!(rows.iter().any(|r| r.parameter == "gamma"));
+    // Clean synthetic data determine every exponent of the collapses.
+    for r in rows.iter().filter(|r| r.method.starts_with("collapse")) {
+        assert_eq!(
+            r.determined,
+            r.error.is_finite() && r.error < r.value.abs(),
+            "{r:?}"
+        );
+        assert!(r.determined, "{r:?}");
+    }
     let points = result.collapse_points(&order, &masses);
     assert_eq!(points.len(), 2 * order.len());
 }
