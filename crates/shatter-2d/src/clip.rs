@@ -115,10 +115,25 @@ impl<T: Copy> TaggedPolygon<T> {
 
 /// Where a vertex lies relative to a clipping line.
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Side {
+pub(crate) enum Side {
     Inside,
     On,
     Outside,
+}
+
+impl Side {
+    /// The side of a vertex at signed distance `d` (outward positive) from
+    /// the line, with the band `on_line` (same units) counted as on it.
+    #[inline]
+    pub(crate) fn of(d: f64, on_line: f64) -> Side {
+        if d > on_line {
+            Side::Outside
+        } else if d < -on_line {
+            Side::Inside
+        } else {
+            Side::On
+        }
+    }
 }
 
 /// Clips `input` by `plane` into `output` (cleared first); the new edge along the
@@ -159,15 +174,7 @@ pub fn clip_by_distances<T: Copy>(
 ) {
     output.clear();
     let n = input.len();
-    let side = |d: f64| {
-        if d > on_line {
-            Side::Outside
-        } else if d < -on_line {
-            Side::Inside
-        } else {
-            Side::On
-        }
-    };
+    let side = |d: f64| Side::of(d, on_line);
     for k in 0..n {
         let next = if k + 1 == n { 0 } else { k + 1 };
         let p = input.vertices[k];

@@ -6,7 +6,7 @@
 //! the one **on polygon i** (the first argument); polygon j receives the opposite
 //! force, applied at the same point, and its own torque.
 
-use crate::clip::{CLIP_CAPACITY, TaggedPolygon};
+use crate::clip::{CLIP_CAPACITY, Side, TaggedPolygon};
 use crate::polygon::{Bounded, Tolerances, area_centroid, bounding_box, cross};
 use arrayvec::ArrayVec;
 use glam::DVec2;
@@ -237,21 +237,7 @@ fn clip_into(
     new_tag: u8,
     output: &mut ClipBuffer,
 ) {
-    #[derive(Clone, Copy, PartialEq, Eq)]
-    enum Side {
-        Inside,
-        On,
-        Outside,
-    }
-    let side = |d: f64| {
-        if d > on_line {
-            Side::Outside
-        } else if d < -on_line {
-            Side::Inside
-        } else {
-            Side::On
-        }
-    };
+    let side = |d: f64| Side::of(d, on_line);
     let n = vertices.len();
     let mut len = 0;
     for k in 0..n {
@@ -421,14 +407,10 @@ pub fn contact_geometry_in(
     centroid_j: DVec2,
     tolerances: &Tolerances,
 ) -> Option<ContactGeometry> {
+    // No edges known: the clip decides.
     let mut edges = CrossingEdges::UNKNOWN;
-    clipped_geometry(
-        scratch,
-        polygon_i,
-        polygon_j,
-        centroid_i - centroid_j,
-        tolerances,
-        &mut edges,
+    contact_geometry_cached(
+        scratch, polygon_i, polygon_j, centroid_i, centroid_j, tolerances, &mut edges,
     )
 }
 
@@ -1062,13 +1044,9 @@ pub fn polygon_contact_in(
     law: &ContactLaw2,
     tolerances: &Tolerances,
 ) -> Option<(ContactGeometry, ContactLoads2)> {
-    let geometry = contact_geometry_in(
-        scratch,
-        polygon_i,
-        polygon_j,
-        body_i.centroid,
-        body_j.centroid,
-        tolerances,
-    )?;
-    Some((geometry, contact_loads(&geometry, body_i, body_j, law)))
+    // No edges known: the clip decides.
+    let mut edges = CrossingEdges::UNKNOWN;
+    polygon_contact_cached(
+        scratch, polygon_i, polygon_j, body_i, body_j, law, tolerances, &mut edges,
+    )
 }
