@@ -324,6 +324,11 @@ pub struct Solid {
     pub released: f64,
     /// Largest overlap area of a polygon with a plate so far (m²).
     pub max_plate_overlap: f64,
+    /// Whether a pair's overlap is first built from the edges its outlines
+    /// crossed on in the last step ([`CrossingEdges`]; default). `false`
+    /// clips every overlapping pair every step: the reference algorithm,
+    /// the same loads up to round-off, for `shatter bench bend`.
+    pub reuse_crossing_edges: bool,
     beam_adjacency: Adjacency,
     candidates: Candidates,
     events: Vec<BreakEvent>,
@@ -601,6 +606,7 @@ impl Solid {
             time: 0.0,
             released: 0.0,
             max_plate_overlap: 0.0,
+            reuse_crossing_edges: true,
             beam_adjacency,
             candidates: Candidates {
                 list: NeighbourList::new(params.skin),
@@ -909,6 +915,7 @@ impl Solid {
             (p.world.outlines(), &p.translation.x, &p.radius, &p.diameter);
         let law = &this.params.contact;
         let tol = &this.params.tolerances;
+        let reuse = this.reuse_crossing_edges;
         // Fixed chunks of pairs, each a plain loop with its own scratch.
         c.pair_load
             .par_chunks_mut(MIN_PAR_LEN)
@@ -931,7 +938,7 @@ impl Solid {
                         continue;
                     }
                     // A pair that overlapped in the last step most likely
-                    // still does: straight to the clip, which finds no
+                    // still does: straight to its overlap, which finds no
                     // contact as well.
                     if *hint != OVERLAPPING {
                         let (a, b) = (world.get(i), world.get(j));
@@ -943,6 +950,9 @@ impl Solid {
                             *hint = axis;
                             continue;
                         }
+                    }
+                    if !reuse {
+                        *edges = CrossingEdges::UNKNOWN;
                     }
                     let (a, b) = (world.bounded(i), world.bounded(j));
                     let contact = polygon_contact_cached(

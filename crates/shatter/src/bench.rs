@@ -228,6 +228,10 @@ fn stages(t: &StageTimers) -> [(&'static str, f64); 8] {
     ]
 }
 
+/// Blocks of the timed window in which `bench bend` alternates the reference
+/// (every overlap clipped) and the engine.
+const REFERENCE_BLOCKS: u64 = 4;
+
 fn bend(args: &BenchArgs) -> Result<(), Failure> {
     let steps = args.steps.unwrap_or(1000);
     let warmup = args.warmup.unwrap_or(200);
@@ -258,10 +262,17 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
     let mut baseline = None;
     for &threads in &args.threads {
         let pool = thread_pool(Some(threads))?;
-        let (seconds, window) = pool.install(|| {
+        let (seconds, reference_seconds, window) = pool.install(|| {
+            // The same bar twice: with the overlaps from the last step's
+            // crossing edges (the engine) and with every overlap clipped (the
+            // reference algorithm), timed in alternating blocks so that both
+            // meet the same state of the machine.
             let mut bend = build(&cfg)?;
+            let mut reference = build(&cfg)?;
+            reference.solid.reuse_crossing_edges = false;
             for _ in 0..warmup {
                 bend.step().map_err(|e| Failure::run(e.to_string()))?;
+                reference.step().map_err(|e| Failure::run(e.to_string()))?;
             }
             let before = bend.solid.timers;
             let rebuilds = bend.solid.rebuilds();
@@ -271,24 +282,37 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             let (mut pairs, mut overlaps) = ((0, 0), (0, 0));
             let (samples, mut taken) = (10.min(steps.max(1)), 0);
             let cpu_start = process_cpu_seconds();
-            let start = Instant::now();
-            for k in 0..steps {
-                bend.step().map_err(|e| Failure::run(e.to_string()))?;
-                if (k + 1) % (steps.max(1) / samples).max(1) == 0 {
-                    // Ten scans of the lists per window: negligible.
-                    let (a, b) = bend.solid.candidate_pairs();
-                    let (c, d) = bend.solid.overlapping_pairs();
-                    pairs = (pairs.0 + a, pairs.1 + b);
-                    overlaps = (overlaps.0 + c, overlaps.1 + d);
-                    taken += 1;
+            let (mut seconds, mut reference_seconds) = (0.0, 0.0);
+            let blocks = REFERENCE_BLOCKS.min(steps.max(1));
+            let mut k = 0;
+            for block in 0..blocks {
+                let block_steps = steps * (block + 1) / blocks - steps * block / blocks;
+                let start = Instant::now();
+                for _ in 0..block_steps {
+                    reference.step().map_err(|e| Failure::run(e.to_string()))?;
                 }
+                reference_seconds += start.elapsed().as_secs_f64();
+                let start = Instant::now();
+                for _ in 0..block_steps {
+                    bend.step().map_err(|e| Failure::run(e.to_string()))?;
+                    k += 1;
+                    if k % (steps.max(1) / samples).max(1) == 0 {
+                        // Ten scans of the lists per window: negligible.
+                        let (a, b) = bend.solid.candidate_pairs();
+                        let (c, d) = bend.solid.overlapping_pairs();
+                        pairs = (pairs.0 + a, pairs.1 + b);
+                        overlaps = (overlaps.0 + c, overlaps.1 + d);
+                        taken += 1;
+                    }
+                }
+                seconds += start.elapsed().as_secs_f64();
             }
-            let seconds = start.elapsed().as_secs_f64();
             let cpu = cpu_start.zip(process_cpu_seconds()).map(|(a, b)| b - a);
             let after = bend.solid.timers;
             let s = taken.max(1);
             Ok::<_, Failure>((
                 seconds,
+                reference_seconds,
                 (
                     stages(&before),
                     stages(&after),
@@ -313,16 +337,23 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             ns(beams),
             base / per_step
         );
+        let reference_per_step = reference_seconds / steps as f64;
+        println!(
+            "  reference (every overlap clipped, same run, alternating blocks): {:.3} ms/step; crossing edges {:.2}x faster",
+            reference_per_step * 1e3,
+            reference_per_step / per_step
+        );
         println!(
             "  contact pairs (candidates examined per step, mean of the window): {} polygon-polygon ({} overlapping), {} polygon-plate ({} overlapping)",
             pairs.0, overlaps.0, pairs.1, overlaps.1
         );
         // The ticks are 10 ms: a shorter window says nothing.
-        let cpu_use = cpu
-            .filter(|_| seconds >= 1.0)
-            .map_or("unknown".to_string(), |c| {
-                format!("{:.0} %", 100.0 * c / (seconds * threads as f64))
-            });
+        let cpu_use =
+            cpu.filter(|_| seconds + reference_seconds >= 1.0)
+                .map_or("unknown".to_string(), |c| {
+                    let wall = seconds + reference_seconds;
+                    format!("{:.0} %", 100.0 * c / (wall * threads as f64))
+                });
         println!(
             "  window: {rebuilds} candidate rebuilds, {broken} beams broken, plate force {force:.3e} N, CPU use {cpu_use} of {threads} core(s)"
         );
@@ -339,8 +370,9 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             .collect();
         println!("  per step: {}", stage_text.join(", "));
         println!(
-            "SHATTER_BENCH bench=bend threads={threads} ms_per_step={:.4} ns_per_polygon_step={:.4} ns_per_pair_step={:.4} ns_per_beam_step={:.4} steps={steps} polygons={n} beams={beams} pairs={} overlapping={}",
+            "SHATTER_BENCH bench=bend threads={threads} ms_per_step={:.4} reference_ms_per_step={:.4} ns_per_polygon_step={:.4} ns_per_pair_step={:.4} ns_per_beam_step={:.4} steps={steps} polygons={n} beams={beams} pairs={} overlapping={}",
             per_step * 1e3,
+            reference_per_step * 1e3,
             ns(n),
             ns(pairs.0 + pairs.1),
             ns(beams),
