@@ -461,6 +461,7 @@ pub fn contact_geometry_cached(
         scratch,
         polygon_i,
         polygon_j,
+        scale,
         centroid_i - centroid_j,
         tolerances,
         edges,
@@ -475,21 +476,21 @@ fn pair_scale(box_i: (DVec2, DVec2), box_j: (DVec2, DVec2)) -> f64 {
         .min((box_j.1 - box_j.0).max_element())
 }
 
-/// The geometry of [`contact_geometry`] by the clip; `edges` gets the
-/// crossing edges of the overlap when its outlines cross in exactly two
-/// points, [`CrossingEdges::UNKNOWN`] otherwise.
+/// The geometry of [`contact_geometry`] by the clip (`scale` the
+/// [`pair_scale`]); `edges` gets the crossing edges of the overlap when its
+/// outlines cross in exactly two points, [`CrossingEdges::UNKNOWN`] otherwise.
 #[inline]
 fn clipped_geometry(
     scratch: &mut OverlapScratch,
     polygon_i: Bounded<'_>,
     polygon_j: Bounded<'_>,
+    scale: f64,
     centre_line: DVec2,
     tolerances: &Tolerances,
     edges: &mut CrossingEdges,
 ) -> Option<ContactGeometry> {
     *edges = CrossingEdges::UNKNOWN;
     let box_i = polygon_i.bounds;
-    let scale = pair_scale(box_i, polygon_j.bounds);
     let overlap = scratch.intersect(
         polygon_i.vertices,
         box_i,
@@ -680,11 +681,12 @@ pub fn crossing_edges(
 ) -> CrossingEdges {
     let mut edges = CrossingEdges::UNKNOWN;
     let centre = |p: &[DVec2]| p.iter().copied().sum::<DVec2>() / p.len() as f64;
-    clipped_geometry(
+    contact_geometry_cached(
         &mut OverlapScratch::new(),
         Bounded::new(polygon_i),
         Bounded::new(polygon_j),
-        centre(polygon_i) - centre(polygon_j),
+        centre(polygon_i),
+        centre(polygon_j),
         tolerances,
         &mut edges,
     );

@@ -5,15 +5,14 @@
 use glam::DVec2;
 use proptest::prelude::*;
 use shatter_2d::overlap::{
-    ContactGeometry, CrossingEdges, contact_geometry, contact_geometry_cached, crossing_edges,
-    overlap_from_crossings,
+    CrossingEdges, contact_geometry_cached, crossing_edges, overlap_from_crossings,
 };
 use shatter_2d::polygon::{Bounded, ConvexPolygon, Tolerances, area_centroid};
 use shatter_2d::voronoi::{JitteredLattice, Tessellation};
 use shatter_core::rng::Streams;
 
 mod common;
-use common::random_polygon;
+use common::{geometry, random_polygon};
 
 /// Agreement with the clip: areas to 1e-12 of the smaller polygon (round-off
 /// of two shoelace sums over different vertex orders), crossing points to
@@ -21,16 +20,6 @@ use common::random_polygon;
 /// ill-conditioned in both methods alike).
 const AREA: f64 = 1e-12;
 const POINT: f64 = 1e-9;
-
-fn clip(i: &ConvexPolygon, j: &ConvexPolygon) -> Option<ContactGeometry> {
-    contact_geometry(
-        i.vertices(),
-        j.vertices(),
-        i.centroid(),
-        j.centroid(),
-        &Tolerances::default(),
-    )
-}
 
 /// Whether the overlap built from `edges` is the clip's (or is refused).
 fn check_against_clip(
@@ -46,7 +35,7 @@ fn check_against_clip(
     let (area, _) = area_centroid(&vertices);
     let bound = i.area().min(j.area());
     let size = i.equivalent_diameter().min(j.equivalent_diameter());
-    match clip(i, j) {
+    match geometry(i, j) {
         Some(g) => {
             prop_assert!(
                 (g.area - area).abs() <= AREA * bound,
@@ -157,7 +146,7 @@ fn pressed_voronoi_neighbours_reuse_their_edges() {
                 &tol,
                 &mut edges,
             );
-            let reference = clip(a, &moved);
+            let reference = geometry(a, &moved);
             assert_eq!(
                 fast.is_some(),
                 reference.is_some(),

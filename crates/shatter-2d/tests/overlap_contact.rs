@@ -6,13 +6,12 @@ use glam::DVec2;
 use proptest::prelude::*;
 use shatter_2d::overlap::{
     BodyState2, ContactGeometry, ContactLaw2, ContactLineKind, characteristic_length,
-    contact_geometry, contact_loads, intersection, outline_crossings, overlap_force,
-    polygon_contact, reduced_mass,
+    contact_loads, intersection, outline_crossings, overlap_force, polygon_contact, reduced_mass,
 };
 use shatter_2d::polygon::{ConvexPolygon, Tolerances, cross};
 
 mod common;
-use common::random_polygon;
+use common::{geometry, random_polygon};
 
 /// Hand-computed cases are exact to a few ulps; 1e-12 per VALIDATION.md.
 const EXACT: f64 = 1e-12;
@@ -24,16 +23,6 @@ fn square(min: (f64, f64), max: (f64, f64)) -> ConvexPolygon {
 fn polygon(points: &[(f64, f64)]) -> ConvexPolygon {
     let v: Vec<DVec2> = points.iter().map(|&(x, y)| DVec2::new(x, y)).collect();
     ConvexPolygon::new(&v).unwrap()
-}
-
-fn geometry(i: &ConvexPolygon, j: &ConvexPolygon) -> Option<ContactGeometry> {
-    contact_geometry(
-        i.vertices(),
-        j.vertices(),
-        i.centroid(),
-        j.centroid(),
-        &Tolerances::default(),
-    )
 }
 
 /// The contact line as an unordered pair.

@@ -34,6 +34,29 @@ fn run(cwd: &Path, args: &[&str]) -> Output {
     output
 }
 
+/// `shatter sweep <the smoke campaign> --out OUT EXTRA…` in `cwd`, unchecked.
+fn sweep(cwd: &Path, out: &Path, extra: &[&str]) -> Output {
+    let (campaign, out) = (
+        smoke_campaign().display().to_string(),
+        out.display().to_string(),
+    );
+    let mut args = vec!["sweep", campaign.as_str(), "--out", out.as_str()];
+    args.extend_from_slice(extra);
+    shatter(cwd, &args)
+}
+
+/// [`sweep`], which must succeed.
+fn sweep_ok(cwd: &Path, out: &Path, extra: &[&str]) -> Output {
+    let output = sweep(cwd, out, extra);
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "shatter sweep {extra:?}: stderr {}",
+        text(&output.stderr)
+    );
+    output
+}
+
 /// The collected table without the timing columns, as lines.
 fn collected(cwd: &Path, dir: &Path) -> Vec<Vec<String>> {
     run(cwd, &["collect", &dir.display().to_string()]);
@@ -73,30 +96,14 @@ fn indices(spec: &str) -> Vec<usize> {
 #[test]
 fn array_tasks_give_the_results_of_a_local_sweep() {
     let scratch = Scratch::new("array");
-    let (campaign, local, array) = (
-        smoke_campaign().display().to_string(),
-        scratch.path("local"),
-        scratch.path("array"),
-    );
-    run(
-        &scratch.0,
-        &[
-            "sweep",
-            &campaign,
-            "--out",
-            &local.display().to_string(),
-            "--quiet",
-        ],
-    );
+    let (local, array) = (scratch.path("local"), scratch.path("array"));
+    sweep_ok(&scratch.0, &local, &["--quiet"]);
 
     // 4 points, 3 per task: tasks 0 and 1, at most 2 at once.
-    let out = run(
+    let out = sweep_ok(
         &scratch.0,
+        &array,
         &[
-            "sweep",
-            &campaign,
-            "--out",
-            &array.display().to_string(),
             "--slurm",
             "--points-per-task",
             "3",
@@ -149,28 +156,9 @@ fn array_tasks_give_the_results_of_a_local_sweep() {
     assert_eq!(collected(&scratch.0, &array), collected(&scratch.0, &local));
 
     // Finished: nothing to submit, and a task beyond the campaign is refused.
-    let out = run(
-        &scratch.0,
-        &[
-            "sweep",
-            &campaign,
-            "--out",
-            &array.display().to_string(),
-            "--slurm",
-        ],
-    );
+    let out = sweep_ok(&scratch.0, &array, &["--slurm"]);
     assert!(text(&out.stdout).contains("nothing to submit"));
-    let beyond = shatter(
-        &scratch.0,
-        &[
-            "sweep",
-            &campaign,
-            "--out",
-            &array.display().to_string(),
-            "--task",
-            "4",
-        ],
-    );
+    let beyond = sweep(&scratch.0, &array, &["--task", "4"]);
     assert_eq!(beyond.status.code(), Some(2));
     assert!(
         text(&beyond.stderr).contains("--task 4 is beyond the campaign: 4 points, 1 per task"),
@@ -182,30 +170,21 @@ fn array_tasks_give_the_results_of_a_local_sweep() {
 #[test]
 fn a_new_script_holds_only_the_unfinished_points() {
     let scratch = Scratch::new("partial");
-    let (campaign, dir) = (
-        smoke_campaign().display().to_string(),
-        scratch.path("array").display().to_string(),
-    );
-    run(&scratch.0, &["sweep", &campaign, "--out", &dir, "--slurm"]);
-    let script = scratch.path("array").join("slurm").join("sweep.sbatch");
+    let dir = scratch.path("array");
+    sweep_ok(&scratch.0, &dir, &["--slurm"]);
+    let script = dir.join("slurm").join("sweep.sbatch");
     assert_eq!(array_of(&std::fs::read_to_string(&script).unwrap()), "0-3");
     for task in ["0", "2"] {
-        run(
-            &scratch.0,
-            &["sweep", &campaign, "--out", &dir, "--quiet", "--task", task],
-        );
+        sweep_ok(&scratch.0, &dir, &["--quiet", "--task", task]);
     }
-    run(&scratch.0, &["sweep", &campaign, "--out", &dir, "--slurm"]);
+    sweep_ok(&scratch.0, &dir, &["--slurm"]);
     assert_eq!(array_of(&std::fs::read_to_string(&script).unwrap()), "1,3");
 }
 
 #[test]
 fn bad_array_options_exit_2() {
     let scratch = Scratch::new("bad");
-    let (campaign, dir) = (
-        smoke_campaign().display().to_string(),
-        scratch.path("array").display().to_string(),
-    );
+    let dir = scratch.path("array");
     for (args, needle) in [
         (
             vec!["--slurm", "--points-per-task", "0"],
@@ -217,16 +196,14 @@ fn bad_array_options_exit_2() {
         ),
         (vec!["--task", "0"], "holds no campaign yet"),
     ] {
-        let mut all = vec!["sweep", campaign.as_str(), "--out", dir.as_str()];
-        all.extend(args);
-        let output = shatter(&scratch.0, &all);
-        assert_eq!(output.status.code(), Some(2), "{all:?}");
+        let output = sweep(&scratch.0, &dir, &args);
+        assert_eq!(output.status.code(), Some(2), "{args:?}");
         assert!(
             text(&output.stderr).contains(needle),
             "{}",
             text(&output.stderr)
         );
-        assert!(!scratch.path("array").exists(), "{all:?} wrote something");
+        assert!(!dir.exists(), "{args:?} wrote something");
     }
 }
 
@@ -242,22 +219,11 @@ fn a_submitted_array_runs_on_slurm() {
         return;
     }
     let scratch = Scratch::new("slurm");
-    let (campaign, dir) = (
-        smoke_campaign().display().to_string(),
-        scratch.path("array"),
-    );
-    let out = run(
+    let dir = scratch.path("array");
+    let out = sweep_ok(
         &scratch.0,
-        &[
-            "sweep",
-            &campaign,
-            "--out",
-            &dir.display().to_string(),
-            "--slurm",
-            "--submit",
-            "--points-per-task",
-            "2",
-        ],
+        &dir,
+        &["--slurm", "--submit", "--points-per-task", "2"],
     );
     let stdout = text(&out.stdout);
     let id = stdout

@@ -2,7 +2,8 @@
 
 use glam::DVec2;
 use proptest::prelude::*;
-use shatter_2d::polygon::ConvexPolygon;
+use shatter_2d::overlap::{ContactGeometry, contact_geometry};
+use shatter_2d::polygon::{ConvexPolygon, Tolerances};
 
 /// A random convex polygon: a regular polygon under a random affine map of
 /// positive determinant (which keeps convexity and orientation).
@@ -27,4 +28,15 @@ pub fn random_polygon() -> impl Strategy<Value = ConvexPolygon> {
                 .unwrap()
                 .transformed(turn, DVec2::new(x, y))
         })
+}
+
+/// The contact geometry of i and j by the clip, default tolerances.
+pub fn geometry(i: &ConvexPolygon, j: &ConvexPolygon) -> Option<ContactGeometry> {
+    contact_geometry(
+        i.vertices(),
+        j.vertices(),
+        i.centroid(),
+        j.centroid(),
+        &Tolerances::default(),
+    )
 }
