@@ -655,6 +655,10 @@ pub struct ContactSample {
 /// The figures of a contact run.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct ContactResult {
+    /// The force pulse: from the first sample with a plate force > 0 to the
+    /// first sample after the peak with a force ≤ [`PULSE_END_FRACTION`] of the
+    /// peak (s); see [`pulse_duration`].
+    pub pulse_time: f64,
     /// From the first to the last sample with a plate force > 0 (s).
     pub contact_time: f64,
     /// From the first to the last sample with a plate force above 5 % of its
@@ -670,6 +674,35 @@ pub struct ContactResult {
     pub ended: bool,
 }
 
+/// The force level, as a fraction of the peak, that ends the force pulse of
+/// [`pulse_duration`].
+pub const PULSE_END_FRACTION: f64 = 1e-3;
+
+/// Duration of the force pulse of an impact (s): from the first sample with
+/// F > 0 to the first sample after the peak with F ≤ `fraction` · F_max; the
+/// last sample when the force never falls that low. `None` without a sample
+/// with F > 0.
+///
+/// # Model
+/// A sample that breaks leaves debris on the plate: after the main pulse has
+/// returned to (almost) zero, fragments of a few particles keep touching the
+/// plate with forces of 10⁻⁴–10⁻³ F_max for tens of µs. The contact time of the
+/// sphere is that of the main pulse, which ends where it meets that level.
+pub fn pulse_duration(samples: &[ContactSample], fraction: f64) -> Option<f64> {
+    let start = samples.iter().position(|s| s.plate_force > 0.0)?;
+    let peak = samples[start..]
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.plate_force.total_cmp(&b.1.plate_force))
+        .map(|(k, _)| start + k)?;
+    let level = fraction * samples[peak].plate_force;
+    let end = samples[peak..]
+        .iter()
+        .find(|s| s.plate_force <= level)
+        .unwrap_or(&samples[samples.len() - 1]);
+    Some(end.time - samples[start].time)
+}
+
 /// Contact time of the impact experiment (MODEL.md §3.4): the duration of the
 /// plate force pulse.
 ///
@@ -678,7 +711,8 @@ pub struct ContactResult {
 /// the first contact (or `max_time`); the impact's own stop rule is not used,
 /// since a quiet spell without breaks may fall inside the contact. The contact
 /// time is the span of the samples with F > 0; the 5 % span is less sensitive
-/// to the last particles grazing the plate.
+/// to the last particles grazing the plate; the pulse time ([`pulse_duration`])
+/// ends the contact where the main pulse meets the level of the debris.
 pub fn contact_time(
     impact: &mut Impact,
     params: ContactParams,
@@ -725,6 +759,7 @@ pub fn contact_time(
     let span5 = strong.last().unwrap_or(&0.0) - strong.first().unwrap_or(&0.0);
     Ok((
         ContactResult {
+            pulse_time: pulse_duration(&samples, PULSE_END_FRACTION).unwrap_or(0.0),
             contact_time: last - first,
             contact_time_5pct: span5,
             max_force: top.plate_force,

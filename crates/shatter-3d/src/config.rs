@@ -91,8 +91,8 @@ pub struct BreakingConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlateConfig {
-    pub youngs_modulus: f64,
-    pub poisson_ratio: f64,
+    /// Effective modulus E*_w of the particle–plate Hertz contact (Pa).
+    pub contact_modulus: f64,
     pub friction: bool,
     pub friction_coefficient: f64,
     pub normal_damping: f64,
@@ -123,6 +123,7 @@ pub struct RunConfig {
 pub struct OutputConfig {
     pub timeseries_interval: f64,
     pub snapshot_interval: f64,
+    pub fragment_interval: f64,
 }
 
 impl Default for ImpactConfig {
@@ -157,12 +158,7 @@ impl ImpactConfig {
         let k_twist = m.beam_shear_modulus * polar_moment / l_min;
         let w_axial = (z * k_axial / m_min).sqrt();
         let w_rotation = (z * k_bend.max(k_twist) / inertia_min).sqrt();
-        let e_star = crate::contact::effective_modulus(
-            m.particle_youngs_modulus,
-            m.particle_poisson_ratio,
-            self.plate.youngs_modulus,
-            self.plate.poisson_ratio,
-        );
+        let e_star = self.plate.contact_modulus;
         let v = self.impact.velocity;
         let overlap = crate::contact::hertz_max_overlap(m_min, e_star, r_min, v);
         let k_hertz = 2.0 * e_star * (r_min * overlap).sqrt();
@@ -269,8 +265,7 @@ impl Validate for ImpactConfig {
         positive(&mut out, "breaking.weibull_shape", b.weibull_shape);
 
         let p = &self.plate;
-        positive(&mut out, "plate.youngs_modulus", p.youngs_modulus);
-        poisson_ratio(&mut out, "plate.poisson_ratio", p.poisson_ratio);
+        positive(&mut out, "plate.contact_modulus", p.contact_modulus);
         non_negative(
             &mut out,
             "plate.friction_coefficient",
@@ -324,6 +319,7 @@ impl Validate for ImpactConfig {
             o.timeseries_interval,
         );
         non_negative(&mut out, "output.snapshot_interval", o.snapshot_interval);
+        non_negative(&mut out, "output.fragment_interval", o.fragment_interval);
         out
     }
 }

@@ -160,18 +160,23 @@ pub fn build_solid(
 }
 
 /// The plate of the config, through `point` with normal +z.
+///
+/// # Model
+/// A rigid plane. A particle of radius r_i whose centre is at height h above it
+/// overlaps it by ξ = r_i − h and feels the Hertz force
+/// F = (4/3) E*_w √r_i ξ^(3/2) along the normal, with damping (and friction
+/// when `plate.friction` is on) as in [`crate::contact::sphere_plate`].
+/// E*_w is the key `plate.contact_modulus`, the wall's own stiffness: the
+/// source's E* from the particle and wall moduli (≈ 3 GPa) is softer than the
+/// beams that hold the particle, so the bottom layer sinks into the wall by up
+/// to 1.8 r at 150 m/s (docs/model.md, "Where shatter departs from or
+/// interprets the source"; the default's calibration in docs/calibration.md).
 pub fn plate(cfg: &ImpactConfig, point: DVec3) -> Plate {
-    let m = &cfg.material;
     let p = &cfg.plate;
     Plate {
         point,
         normal: DVec3::Z,
-        e_star: effective_modulus(
-            m.particle_youngs_modulus,
-            m.particle_poisson_ratio,
-            p.youngs_modulus,
-            p.poisson_ratio,
-        ),
+        e_star: p.contact_modulus,
         law: ContactLaw {
             normal_damping: p.normal_damping,
             tangential_damping: p.tangential_damping,
@@ -198,6 +203,8 @@ pub struct Impact {
     pub max_compression: f64,
     /// Last time the plate pushed the sample (s).
     pub last_contact_time: f64,
+    /// Largest overlap of a particle with the plate over its radius so far (1).
+    pub max_plate_overlap_over_radius: f64,
     initial_cm_z: f64,
     touched: bool,
     /// Centre-of-mass velocity along the plate normal (m/s).
@@ -247,6 +254,7 @@ impl Impact {
             max_plate_force: 0.0,
             max_compression: 0.0,
             last_contact_time: 0.0,
+            max_plate_overlap_over_radius: 0.0,
             initial_cm_z: cm_z,
             touched: false,
             cm_velocity: -cfg.impact.velocity,
@@ -276,6 +284,9 @@ impl Impact {
             self.touched = true;
             self.last_contact_time = self.solid.time;
             self.max_plate_force = self.max_plate_force.max(force);
+            self.max_plate_overlap_over_radius = self
+                .max_plate_overlap_over_radius
+                .max(self.solid.max_plate_overlap_over_radius());
         }
         let p = &self.solid.particles;
         let mass = self.solid.total_mass();

@@ -714,6 +714,21 @@ impl Solid {
         chunked_sum(&self.particles.plate_force, &mut self.sum_scratch, |f| *f)
     }
 
+    /// Largest overlap of a particle with the plate divided by its radius, ξ/r_i
+    /// with ξ = r_i − (x_i − p)·n̂ (0 without a plate or contact).
+    pub fn max_plate_overlap_over_radius(&self) -> f64 {
+        let Some(pl) = &self.params.plate else {
+            return 0.0;
+        };
+        let p = &self.particles;
+        p.translation
+            .x
+            .iter()
+            .zip(&p.radius)
+            .map(|(x, r)| (r - (*x - pl.point).dot(pl.normal)) / r)
+            .fold(0.0, f64::max)
+    }
+
     /// Number of particles touching the plate.
     pub fn particles_touching_plate(&self) -> usize {
         self.particles

@@ -128,3 +128,33 @@ fn wave_speed_matches_the_bar_modulus() {
     // short probe distance) the dilatational speed, +5 % at ν = 0.2.
     assert!((0.9..1.2).contains(&ratio), "c / √(E/ρ) = {ratio}");
 }
+
+/// The force pulse ends at the first sample after the peak at or below the
+/// fraction of the peak; debris touching the plate later does not lengthen it.
+#[test]
+fn pulse_ends_where_the_main_pulse_meets_the_debris_level() {
+    use shatter_3d::calibration::{ContactSample, pulse_duration};
+    let sample = |time: f64, plate_force: f64| ContactSample {
+        time,
+        plate_force,
+        broken: 0,
+    };
+    // Zero before contact, a triangle 1 → 5 µs peaking at 1000 N, then debris.
+    let samples = [
+        sample(0.0, 0.0),
+        sample(1.0, 10.0),
+        sample(2.0, 500.0),
+        sample(3.0, 1000.0),
+        sample(4.0, 400.0),
+        sample(5.0, 0.5),
+        sample(6.0, 0.9),
+        sample(9.0, 0.7),
+        sample(12.0, 0.0),
+    ];
+    assert_eq!(pulse_duration(&samples, 1e-3), Some(4.0));
+    // A higher level ends it one sample earlier.
+    assert_eq!(pulse_duration(&samples, 0.5), Some(3.0));
+    // A pulse that never falls low enough lasts to the last sample.
+    assert_eq!(pulse_duration(&samples[..5], 1e-3), Some(3.0));
+    assert_eq!(pulse_duration(&samples[..1], 1e-3), None);
+}

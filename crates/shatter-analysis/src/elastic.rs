@@ -7,7 +7,8 @@
 //! A sphere of mass M and radius R hitting a plate at v₀ (Hertz 1882; Johnson,
 //! *Contact Mechanics* (1985) §11.4) reaches the approach
 //! h = (15 M v₀² / (16 E* √R))^(2/5) and stays in contact for τ = 2.9432 h/v₀,
-//! with 1/E* = (1 − ν_s²)/E_s + (1 − ν_w²)/E_w (sample s, plate w). So
+//! with 1/E* = (1 − ν_s²)/E_s + (1 − ν_w²)/E_w (sample s, plate w); the
+//! simulated plate is rigid (E_w → ∞), so E* = E_s/(1 − ν_s²). So
 //! h = C_h v₀^(4/5) and τ = C_τ v₀^(−1/5) with C_h = (15 M/(16 E* √R))^(2/5),
 //! C_τ = 2.9432 C_h.
 
@@ -24,7 +25,8 @@ use crate::points::{MeanSe, by_radius, group_points};
 pub const HERTZ_CONTACT_FACTOR: f64 = 2.9432;
 
 /// Elastic constants of the sample seen as a homogeneous sphere. The defaults
-/// are placeholders until the calibration (`shatter calibrate`) gives ours.
+/// are the tension-bar figures of `shatter calibrate tension` with the default
+/// half-stiffness beams (docs/calibration.md: E = 8.78 GPa, ν = 0.158).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampleElasticity {
     /// Young's modulus E_s (Pa).
@@ -36,8 +38,8 @@ pub struct SampleElasticity {
 impl Default for SampleElasticity {
     fn default() -> Self {
         SampleElasticity {
-            youngs_modulus: 7.4e9,
-            poisson_ratio: 0.2,
+            youngs_modulus: 8.78e9,
+            poisson_ratio: 0.158,
         }
     }
 }
@@ -46,6 +48,13 @@ impl Default for SampleElasticity {
 #[inline]
 pub fn effective_modulus(e_s: f64, nu_s: f64, e_w: f64, nu_w: f64) -> f64 {
     1.0 / ((1.0 - nu_s * nu_s) / e_s + (1.0 - nu_w * nu_w) / e_w)
+}
+
+/// E* of a sample on a rigid wall (E_w → ∞): E_s/(1 − ν_s²) (Pa). The
+/// simulated plate is rigid; its only compliance is the particle contact.
+#[inline]
+pub fn rigid_wall_modulus(e_s: f64, nu_s: f64) -> f64 {
+    e_s / (1.0 - nu_s * nu_s)
 }
 
 /// C_h = (15 M/(16 E* √R))^(2/5) of h = C_h v₀^(4/5) (m (s/m)^(4/5)).
@@ -143,15 +152,7 @@ pub fn elastic(runs: &[Run], sample: SampleElasticity) -> Vec<ElasticRow> {
                 MeanSe::of(&p.runs.iter().map(|&i| f(&unbroken[i])).collect::<Vec<_>>())
             };
             let mass = pick(&|r| r.summary.total_mass).mean;
-            let e_star = pick(&|r| {
-                effective_modulus(
-                    sample.youngs_modulus,
-                    sample.poisson_ratio,
-                    r.params.plate_modulus,
-                    r.params.plate_poisson,
-                )
-            })
-            .mean;
+            let e_star = rigid_wall_modulus(sample.youngs_modulus, sample.poisson_ratio);
             let h = pick(&|r| r.summary.max_compression.unwrap_or(f64::NAN));
             let tau = pick(&|r| r.summary.last_contact_time.unwrap_or(f64::NAN));
             ElasticRow {

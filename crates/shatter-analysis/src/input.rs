@@ -66,10 +66,6 @@ pub struct RunParams {
     pub radius: f64,
     /// Impact velocity v₀ (`impact.velocity`, m/s).
     pub velocity: f64,
-    /// Plate Young's modulus E_w (`plate.youngs_modulus`, Pa).
-    pub plate_modulus: f64,
-    /// Plate Poisson ratio ν_w (`plate.poisson_ratio`).
-    pub plate_poisson: f64,
 }
 
 /// One run, as the measurements see it.
@@ -237,8 +233,6 @@ pub fn parse_params(text: &str, path: &Path) -> Result<RunParams, AnalysisError>
     Ok(RunParams {
         radius: get("sample", "radius")?,
         velocity: get("impact", "velocity")?,
-        plate_modulus: get("plate", "youngs_modulus")?,
-        plate_poisson: get("plate", "poisson_ratio")?,
     })
 }
 

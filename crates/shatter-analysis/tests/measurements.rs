@@ -3,9 +3,9 @@
 mod common;
 
 use approx::assert_relative_eq;
-use common::{PLATE_E, PLATE_NU, Synthetic, scratch};
+use common::{Synthetic, scratch};
 use shatter_analysis::damage_rate::binned_rate;
-use shatter_analysis::elastic::{effective_modulus, hertz_compression, hertz_contact_time};
+use shatter_analysis::elastic::{hertz_compression, hertz_contact_time, rigid_wall_modulus};
 use shatter_analysis::input::{Contents, load_runs};
 use shatter_analysis::mean_mass::{moment_ratio, parabola_vertex, peak_position};
 use shatter_analysis::{
@@ -129,12 +129,7 @@ fn critical_velocity_from_the_peak_of_mean_mass() {
 fn hertz_law_is_recovered_exactly() {
     let root = scratch("hertz");
     let sample = SampleElasticity::default();
-    let e_star = effective_modulus(
-        sample.youngs_modulus,
-        sample.poisson_ratio,
-        PLATE_E,
-        PLATE_NU,
-    );
+    let e_star = rigid_wall_modulus(sample.youngs_modulus, sample.poisson_ratio);
     let (radius, mass) = (2.0e-3, 1.0e-4);
     for (k, v) in [0.5, 1.0, 2.0, 4.0, 8.0].into_iter().enumerate() {
         Synthetic {

@@ -190,10 +190,18 @@ const BAD_FILES: &[BadFile] = &[
     },
     BadFile {
         what: "Poisson ratio -1",
-        text: "[plate]\npoisson_ratio = -1.0\n",
+        text: "[material]\nparticle_poisson_ratio = -1.0\n",
         must_contain: &[
-            "{file}:2: plate.poisson_ratio = -1.0 is not allowed",
+            "{file}:2: material.particle_poisson_ratio = -1.0 is not allowed",
             "(-1, 0.5)",
+        ],
+    },
+    BadFile {
+        what: "plate contact modulus 0",
+        text: "[plate]\ncontact_modulus = 0.0\n",
+        must_contain: &[
+            "{file}:2: plate.contact_modulus = 0.0 is not allowed",
+            "> 0",
         ],
     },
     BadFile {

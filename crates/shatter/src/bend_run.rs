@@ -377,6 +377,7 @@ pub fn execute(
     let t_corr = cfg.output.burst_correlation_steps * dt;
     let mut summary = json!({
         "shatter_version": version,
+        "shatter_commit": env!("SHATTER_COMMIT"),
         "experiment": "bend",
         "seed": cfg.seed,
         "stop_reason": stop_reason,

@@ -136,6 +136,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), Failure> {
     report["threads"] = json!(threads);
     report["wall_seconds"] = json!(started.elapsed().as_secs_f64());
     report["shatter_version"] = json!(env!("CARGO_PKG_VERSION"));
+    report["shatter_commit"] = json!(env!("SHATTER_COMMIT"));
     write_json(&dir.path("calibration.json"), &report)?;
     if !args.run.quiet {
         println!(
@@ -392,7 +393,12 @@ fn contact(
     table.flush()?;
     if !quiet {
         println!(
-            "  contact time (F > 0)          {:.2} µs{}   source ≈ 31 µs",
+            "  contact time (force pulse)    {:.2} µs   source ≈ 31.4 µs (ends at F ≤ {} F_max)",
+            r.pulse_time * 1e6,
+            shatter_3d::calibration::PULSE_END_FRACTION
+        );
+        println!(
+            "  contact time (F > 0)          {:.2} µs{}",
             r.contact_time * 1e6,
             if r.ended {
                 ""

@@ -10,6 +10,7 @@ use shatter_3d::bonds::bond_pairs;
 use shatter_3d::cache::{cached_packing, default_cache_dir};
 use shatter_3d::config::{DEFAULT_TOML, ImpactConfig};
 use shatter_3d::impact::{Impact, StopReason, packing_params};
+use shatter_analysis::mean_mass::moment_ratio;
 use shatter_core::events::BreakEvent;
 use shatter_io::config::{ConfigSource, load, to_resolved_toml};
 use shatter_io::rundir::{CsvTable, Field, RunDir, write_atomic, write_json};
@@ -40,6 +41,16 @@ pub const TIMESERIES_HEADER: &[&str] = &[
     "plate_force",
     "cm_velocity_z",
     "compression",
+];
+pub const FRAGMENT_HISTORY_HEADER: &[&str] = &[
+    "step",
+    "time",
+    "damage",
+    "fragments",
+    "single_particle_fragments",
+    "m_max_over_m_tot",
+    "m_second_over_m_tot",
+    "mean_mass_over_m_tot",
 ];
 pub const FRAGMENTS_HEADER: &[&str] = &[
     "fragment",
@@ -154,6 +165,22 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Largest plate overlap over the particle radius that a run may reach
+/// without a warning, as the 2D plates' 20 % rule (docs/model.md).
+pub const PLATE_OVERLAP_LIMIT: f64 = 0.2;
+
+/// The warning of a run whose largest plate overlap exceeds the limit.
+fn plate_overlap_warning(ratio: f64, cfg: &ImpactConfig) -> Option<String> {
+    (ratio > PLATE_OVERLAP_LIMIT).then(|| {
+        format!(
+            "the largest plate overlap was {ratio:.3} particle radii (limit {PLATE_OVERLAP_LIMIT}): \
+             the plate contact cushions the sample; raise plate.contact_modulus \
+             (now {:e} Pa; docs/model.md, \"The plate\")",
+            cfg.plate.contact_modulus
+        )
+    })
+}
+
 fn print_summary(s: &serde_json::Value, dir: &Path) {
     println!(
         "impact finished ({}) after {} steps, t = {:.3e} s",
@@ -168,6 +195,10 @@ fn print_summary(s: &serde_json::Value, dir: &Path) {
         s["coordination"].as_f64().unwrap_or(0.0)
     );
     println!("  fragments            {}", s["fragments"]);
+    println!(
+        "  max plate overlap    {:.3} r (largest ξ/r_i; the limit is {PLATE_OVERLAP_LIMIT})",
+        s["max_plate_overlap_over_radius"].as_f64().unwrap_or(0.0)
+    );
     println!(
         "  M_max/M_tot          {:.4}",
         s["m_max_over_m_tot"].as_f64().unwrap_or(0.0)
@@ -224,6 +255,24 @@ fn snapshot(
     )
     .map_err(|e| Failure::run(format!("writing {name}: {e}")))?;
     beams_pvd.add(impact.solid.time, &name)?;
+    Ok(())
+}
+
+/// One row of `fragment_history.csv`: the fragments of the present state.
+fn fragment_history_row(impact: &Impact, table: &mut CsvTable) -> Result<(), Failure> {
+    let (_, fragments) = impact.fragments();
+    let total = impact.solid.total_mass();
+    let masses: Vec<f64> = fragments.iter().map(|f| f.mass).collect();
+    table.row(&[
+        Field::U64(impact.solid.step),
+        Field::F64(impact.solid.time),
+        Field::F64(impact.damage()),
+        Field::U64(fragments.len() as u64),
+        Field::U64(fragments.iter().filter(|f| f.particles == 1).count() as u64),
+        Field::F64(masses.first().map_or(0.0, |m| m / total)),
+        Field::F64(masses.get(1).map_or(0.0, |m| m / total)),
+        Field::F64(moment_ratio(&masses) / total),
+    ])?;
     Ok(())
 }
 
@@ -291,6 +340,13 @@ pub fn execute(
     snapshots += 1;
     timeseries_row(&mut impact, &mut series)?;
 
+    let fragment_every = if cfg.output.fragment_interval > 0.0 {
+        ((cfg.output.fragment_interval / dt).round() as u64).max(1)
+    } else {
+        u64::MAX
+    };
+    let mut history = CsvTable::create(&dir.path("fragment_history.csv"), FRAGMENT_HISTORY_HEADER)?;
+
     let progress = Progress::new(quiet, cfg.run.max_time, "impact");
     let loop_start = Instant::now();
     let mut stop = None;
@@ -308,6 +364,9 @@ pub fn execute(
         if step.is_multiple_of(series_every) || stop.is_some() {
             timeseries_row(&mut impact, &mut series)?;
             last_row = step;
+        }
+        if step.is_multiple_of(fragment_every) || (stop.is_some() && fragment_every != u64::MAX) {
+            fragment_history_row(&impact, &mut history)?;
         }
         if step.is_multiple_of(snapshot_every) && stop.is_none() {
             snapshot(
@@ -336,6 +395,7 @@ pub fn execute(
     )?;
     breaks.flush()?;
     series.flush()?;
+    history.flush()?;
     let loop_seconds = loop_start.elapsed().as_secs_f64();
 
     let (_, fragments) = impact.fragments();
@@ -361,6 +421,7 @@ pub fn execute(
     let total_mass = impact.solid.total_mass();
     let m_max = fragments.first().map_or(0.0, |f| f.mass);
     let m_second = fragments.get(1).map_or(0.0, |f| f.mass);
+    let mean_mass = moment_ratio(&fragments.iter().map(|f| f.mass).collect::<Vec<_>>());
     let kinetic = impact.solid.kinetic_energy();
     let elastic = impact.solid.elastic_energy();
     let steps = impact.solid.step;
@@ -369,8 +430,16 @@ pub fn execute(
     } else {
         stop.map_or("interrupted", StopReason::as_str)
     };
+    let mut warnings: Vec<String> = Vec::new();
+    if let Some(w) = plate_overlap_warning(impact.max_plate_overlap_over_radius, cfg) {
+        eprintln!("warning: {w}");
+        warnings.push(w);
+    }
     let summary = json!({
         "shatter_version": version,
+        "shatter_commit": env!("SHATTER_COMMIT"),
+        "radius": cfg.sample.radius,
+        "velocity": cfg.impact.velocity,
         "experiment": "impact",
         "seed": cfg.seed,
         "stop_reason": stop_reason,
@@ -390,12 +459,16 @@ pub fn execute(
         "m_max_over_m_tot": m_max / total_mass,
         "m_second": m_second,
         "m_second_over_m_tot": m_second / total_mass,
+        "mean_mass": mean_mass,
+        "mean_mass_over_m_tot": mean_mass / total_mass,
         "initial_kinetic_energy": impact.initial_energy,
         "kinetic_energy": kinetic,
         "elastic_energy": elastic,
         "dissipated_energy": impact.solid.dissipated,
         "released_energy": impact.solid.released,
         "max_plate_force": impact.max_plate_force,
+        "max_plate_overlap_over_radius": impact.max_plate_overlap_over_radius,
+        "warnings": warnings,
         "max_compression": impact.max_compression,
         "last_contact_time": impact.last_contact_time,
         "neighbour_rebuilds": impact.solid.rebuilds,

@@ -1,3 +1,4 @@
+#![recursion_limit = "256"]
 //! `shatter`: the command-line front end of the simulator.
 //!
 //! Exit codes: 0 success, 1 a run failed (unstable, I/O), 2 bad input

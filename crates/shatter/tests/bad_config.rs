@@ -83,10 +83,10 @@ const BAD: &[Bad] = &[
         ],
     },
     Bad {
-        what: "Poisson ratio -1",
-        file: Some("[plate]\npoisson_ratio = -1.0\n"),
+        what: "plate contact modulus -1",
+        file: Some("[plate]\ncontact_modulus = -1.0\n"),
         args: &[],
-        stderr_has: &["config.toml:2", "plate.poisson_ratio"],
+        stderr_has: &["config.toml:2", "plate.contact_modulus"],
     },
     Bad {
         what: "dt too large",

@@ -52,9 +52,6 @@ impl Default for Synthetic {
     }
 }
 
-pub const PLATE_E: f64 = 70.0e9;
-pub const PLATE_NU: f64 = 0.3;
-
 impl Synthetic {
     fn sorted_masses(&self) -> Vec<f64> {
         let mut m: Vec<f64> = self.fragments.iter().map(|f| f.1).collect();
@@ -66,8 +63,8 @@ impl Synthetic {
     pub fn write(&self, dir: &Path) {
         std::fs::create_dir_all(dir).unwrap();
         let config = format!(
-            "# shatter test\nseed = {}\n\n[sample]\nradius = {:e}\n\n[impact]\nvelocity = {:?}\n\n[plate]\nyoungs_modulus = {:e}\npoisson_ratio = {}\n",
-            self.seed, self.radius, self.velocity, PLATE_E, PLATE_NU
+            "# shatter test\nseed = {}\n\n[sample]\nradius = {:e}\n\n[impact]\nvelocity = {:?}\n",
+            self.seed, self.radius, self.velocity
         );
         std::fs::write(dir.join("config.toml"), config).unwrap();
         let m = self.sorted_masses();
@@ -120,8 +117,6 @@ impl Synthetic {
             params: RunParams {
                 radius: self.radius,
                 velocity: self.velocity,
-                plate_modulus: PLATE_E,
-                plate_poisson: PLATE_NU,
             },
             summary: Summary {
                 seed: self.seed,
