@@ -1,4 +1,4 @@
-//! EXPERIMENTS.md B3: finite-size scaling. Fit v_c(R) = v_c(∞) + A R^(−1/ν) to the
+//! docs/experiments.md B3: finite-size scaling. Fit v_c(R) = v_c(∞) + A R^(−1/ν) to the
 //! critical velocities of B2, then collapse ⟨M_max/M_tot⟩ = R^(−β/ν)
 //! F₁((v₀ − v_c(∞)) R^(1/ν)) and ⟨m⟩ = R^(γ/ν) F₂((v₀ − v_c(∞)) R^(1/ν)) (B1, B2
 //! tables), each collapse fitting ν and β (or γ) at fixed v_c(∞) by
@@ -7,8 +7,8 @@
 use serde::Serialize;
 use shatter_stats::collapse::{CollapseOptions, Curve};
 use shatter_stats::fss::{
-    CriticalVelocityFit, FssCollapse, FssStart, collapse_mean_mass, collapse_order_parameter,
-    fit_critical_velocity,
+    CriticalVelocityFit, FssCollapse, FssStart, VcProfile, collapse_mean_mass,
+    collapse_order_parameter, fit_critical_velocity, profile_critical_velocity,
 };
 
 use crate::elastic::weights;
@@ -48,6 +48,9 @@ pub struct FssAnalysis {
     pub vc_fit: Option<CriticalVelocityFit>,
     /// Why the v_c(R) fit failed, if it did.
     pub vc_fit_error: Option<String>,
+    /// χ² profile of the v_c(R) fit over ν ([`nu_grid`]); None with fewer than
+    /// two radii with a v_c.
+    pub vc_profile: Option<VcProfile>,
     /// Collapse of ⟨M_max/M_tot⟩ (ν, β).
     pub order_parameter: FssCollapse,
     /// Collapse of ⟨m⟩ (ν, γ).
@@ -134,6 +137,14 @@ fn mass_rows(rows: &[MeanMassRow]) -> Vec<(f64, f64, f64, f64)> {
         .collect()
 }
 
+/// The ν grid of the v_c(R) χ² profile: 121 values spaced evenly in log ν
+/// from 0.1 to 10.
+pub fn nu_grid() -> Vec<f64> {
+    (0..=120)
+        .map(|k| 10f64.powf(-1.0 + k as f64 / 60.0))
+        .collect()
+}
+
 /// B3 from the B1 and B2 tables and the B2 critical velocities.
 pub fn fss(
     order: &[OrderParameterRow],
@@ -159,6 +170,7 @@ pub fn fss(
         ),
         Err(e) => (None, Some(e.to_string())),
     };
+    let vc_profile = profile_critical_velocity(&r, &vc, weights(&err).as_deref(), &nu_grid()).ok();
     let start = match &vc_fit {
         Some(f) => FssStart {
             nu: f.nu.0,
@@ -194,6 +206,7 @@ pub fn fss(
     Ok(FssAnalysis {
         vc_fit,
         vc_fit_error,
+        vc_profile,
         order_parameter: order_collapse,
         mean_mass: mass_collapse,
     })
@@ -294,10 +307,16 @@ pub fn plot_vc_fit(vcs: &[CriticalVelocity], analysis: &FssAnalysis) -> Figure {
                 (r, f.v_c_inf.0 + f.amplitude.0 * r.powf(-1.0 / f.nu.0))
             })
             .collect();
-        panel.series.push(Series::curve(
-            format!("fit: v_c(inf) = {:.4}, nu = {:.3}", f.v_c_inf.0, f.nu.0),
-            curve,
-        ));
+        let (text, determined) = crate::plot::fit_legend(
+            &[
+                ("v_c(inf)", f.v_c_inf.0, f.v_c_inf.1),
+                ("nu", f.nu.0, f.nu.1),
+            ],
+            &[("A", f.amplitude.0, f.amplitude.1)],
+        );
+        panel
+            .series
+            .push(Series::fit(format!("fit: {text}"), curve, determined));
     }
     Figure::single(panel)
 }
@@ -340,5 +359,66 @@ pub fn plot_collapse(
     }
     Figure {
         panels: vec![raw, collapsed],
+    }
+}
+
+/// The χ² profile of the v_c(R) fit over ν (left) and the v_c(∞) it gives at
+/// each ν (right), with the one-sigma level χ²_min + 1 and the ν interval.
+pub fn plot_vc_profile(profile: &VcProfile) -> Figure {
+    let pts = &profile.points;
+    let interval = |p: &&shatter_stats::fss::VcProfilePoint| {
+        p.nu >= profile.nu_interval.0 && p.nu <= profile.nu_interval.1
+    };
+    let mut chi2 = Panel {
+        title: format!(
+            "B3 chi2 profile of v_c(R), {} radii, dof = {}",
+            profile.sizes, profile.dof
+        ),
+        x_label: "nu (held fixed)".into(),
+        y_label: "chi2".into(),
+        x_log: true,
+        ..Panel::default()
+    };
+    chi2.series.push(Series::curve(
+        "chi2(nu)",
+        pts.iter().map(|p| (p.nu, p.chi2)).collect(),
+    ));
+    let first = pts.first().map_or(f64::NAN, |p| p.nu);
+    let last = pts.last().map_or(f64::NAN, |p| p.nu);
+    let level = profile.best.chi2 + 1.0;
+    chi2.series.push(Series::curve(
+        format!("chi2_min + 1 = {level:.3}"),
+        vec![(first, level), (last, level)],
+    ));
+    let mut vc = Panel {
+        title: format!(
+            "v_c(inf) at each nu; nu in [{:.3}, {:.3}]{}",
+            profile.nu_interval.0,
+            profile.nu_interval.1,
+            if profile.nu_bounded {
+                ""
+            } else {
+                " (reaches the grid edge: not determined)"
+            }
+        ),
+        x_label: "nu (held fixed)".into(),
+        y_label: "v_c(inf) (m/s)".into(),
+        x_log: true,
+        ..Panel::default()
+    };
+    vc.series.push(Series::curve(
+        "v_c(inf)(nu)",
+        pts.iter().map(|p| (p.nu, p.v_c_inf)).collect(),
+    ));
+    let inside: Vec<(f64, f64)> = pts
+        .iter()
+        .filter(interval)
+        .map(|p| (p.nu, p.v_c_inf))
+        .collect();
+    let inside_err: Vec<f64> = pts.iter().filter(interval).map(|p| p.v_c_inf_err).collect();
+    vc.series
+        .push(Series::points("chi2 <= chi2_min + 1", inside, inside_err));
+    Figure {
+        panels: vec![chi2, vc],
     }
 }

@@ -6,6 +6,11 @@
 //! present, gives each run its point index) or any directory whose immediate
 //! subdirectories are run directories (e.g. `runs/`). Unfinished campaign points
 //! (`*.partial`) have no summary and are skipped.
+//!
+//! An input may also be a collected table (`collected.csv` of `shatter
+//! collect`, a file): one run per row, with the scalars of its summary. It
+//! serves the measurements that need no per-fragment or per-time data (B1–B3,
+//! B6, B7); see [`read_collected`].
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -38,6 +43,10 @@ pub struct Summary {
     /// Last time the plate pushed the sample (s).
     #[serde(default)]
     pub last_contact_time: Option<f64>,
+    /// ⟨m⟩ of the run, M₂/M₁ without the largest fragment (kg); written by
+    /// runs since the summary carries it.
+    #[serde(default)]
+    pub mean_mass: Option<f64>,
 }
 
 /// One fragment of the final state (`fragments.csv`).
@@ -336,14 +345,131 @@ pub fn read_run(location: &RunLocation, contents: Contents) -> Result<Run, Analy
     })
 }
 
-/// Discovers and reads every run of `inputs`.
+/// One row of a collected table: the columns [`read_collected`] uses.
+#[derive(Debug, Deserialize)]
+struct CollectedRow {
+    point: Option<usize>,
+    seed: u64,
+    radius: Option<f64>,
+    velocity: Option<f64>,
+    #[serde(rename = "sample.radius")]
+    grid_radius: Option<f64>,
+    #[serde(rename = "impact.velocity")]
+    grid_velocity: Option<f64>,
+    total_mass: f64,
+    m_max_over_m_tot: f64,
+    m_second_over_m_tot: f64,
+    damage: f64,
+    broken_beams: u64,
+    particles: Option<u64>,
+    max_compression: Option<f64>,
+    last_contact_time: Option<f64>,
+    mean_mass: Option<f64>,
+}
+
+/// The runs of a collected table (`shatter collect`): one per row, with the
+/// summary scalars and no fragments or time series. R and v₀ come from the
+/// summary columns `radius` and `velocity`, else from the grid columns
+/// `sample.radius` and `impact.velocity`. The source of each run is the name
+/// of the table's directory (the campaign's).
+pub fn read_collected(path: &Path) -> Result<Vec<Run>, AnalysisError> {
+    let mut reader = csv::Reader::from_path(path).map_err(|e| format_error(path, e.to_string()))?;
+    let source = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .map(name_of)
+        .unwrap_or_else(|| path.display().to_string());
+    let mut out = Vec::new();
+    for (line, row) in reader.deserialize::<CollectedRow>().enumerate() {
+        let row = row.map_err(|e| format_error(path, format!("row {}: {e}", line + 2)))?;
+        let missing = |what: &str| {
+            format_error(
+                path,
+                format!(
+                    "row {}: no {what} (columns `{what}` or the grid column)",
+                    line + 2
+                ),
+            )
+        };
+        let radius = row
+            .radius
+            .or(row.grid_radius)
+            .ok_or_else(|| missing("radius"))?;
+        let velocity = row
+            .velocity
+            .or(row.grid_velocity)
+            .ok_or_else(|| missing("velocity"))?;
+        out.push(Run {
+            dir: PathBuf::new(),
+            source: source.clone(),
+            point: row.point,
+            params: RunParams { radius, velocity },
+            summary: Summary {
+                seed: row.seed,
+                total_mass: row.total_mass,
+                m_max_over_m_tot: row.m_max_over_m_tot,
+                m_second_over_m_tot: row.m_second_over_m_tot,
+                damage: row.damage,
+                broken_beams: row.broken_beams,
+                particles: row.particles.unwrap_or(0),
+                max_compression: row.max_compression,
+                last_contact_time: row.last_contact_time,
+                mean_mass: row.mean_mass,
+            },
+            fragments: Vec::new(),
+            damage_series: DamageSeries::default(),
+        });
+    }
+    Ok(out)
+}
+
+impl Run {
+    /// Whether the run came from a collected table (no run directory).
+    pub fn from_table(&self) -> bool {
+        self.dir.as_os_str().is_empty() && self.fragments.is_empty()
+    }
+
+    /// ⟨m⟩ of the run, M₂/M₁ without the largest fragment (kg): from its
+    /// fragments when they were read, else from its summary (NaN without
+    /// either).
+    pub fn mean_mass(&self) -> f64 {
+        if self.fragments.is_empty() {
+            self.summary.mean_mass.unwrap_or(f64::NAN)
+        } else {
+            crate::mean_mass::run_mean_mass(&self.fragments)
+        }
+    }
+}
+
+/// Discovers and reads every run of `inputs`: directories as [`discover`]
+/// finds them, and collected tables (files) by [`read_collected`]. A table
+/// cannot give what `contents` asks for; the measurements that need fragments
+/// or time series say so.
 pub fn load_runs(inputs: &[PathBuf], contents: Contents) -> Result<Vec<Run>, AnalysisError> {
-    let locations = discover(inputs)?;
-    if locations.is_empty() {
+    let (tables, dirs): (Vec<PathBuf>, Vec<PathBuf>) =
+        inputs.iter().cloned().partition(|p| p.is_file());
+    let mut out = Vec::new();
+    for t in &tables {
+        out.extend(read_collected(t)?);
+    }
+    if dirs.is_empty() {
+        if out.is_empty() {
+            return Err(AnalysisError::NoData {
+                measurement: "input",
+                reason: format!("no run in {inputs:?}"),
+            });
+        }
+        return Ok(out);
+    }
+    let locations = discover(&dirs)?;
+    if locations.is_empty() && out.is_empty() {
         return Err(AnalysisError::NoData {
             measurement: "input",
             reason: format!("no finished run under {inputs:?}"),
         });
     }
-    locations.iter().map(|l| read_run(l, contents)).collect()
+    for l in &locations {
+        out.push(read_run(l, contents)?);
+    }
+    Ok(out)
 }

@@ -1,4 +1,4 @@
-//! EXPERIMENTS.md B4: the fragment mass distribution p(m) at several v₀ for one
+//! docs/experiments.md B4: the fragment mass distribution p(m) at several v₀ for one
 //! sample radius (the largest by default); a fit p(m) = a m^(−τ) exp(−m/m₀) per
 //! v₀; the collapse p(m, v₀) = ⟨m⟩^(−δ) Φ(m/⟨m⟩^κ) over v₀ > v_c, and the scaling
 //! relation δ = τκ.
@@ -16,7 +16,7 @@ use shatter_stats::histogram::log_binned_density;
 
 use crate::error::AnalysisError;
 use crate::input::Run;
-use crate::mean_mass::{MeanMassRow, run_mean_mass};
+use crate::mean_mass::MeanMassRow;
 use crate::plot::{Figure, Panel, Series, short_number};
 use crate::points::{MeanSe, group_points, same_value};
 
@@ -211,7 +211,7 @@ pub fn mass_distribution(
                 MeanSe::of(
                     &p.runs
                         .iter()
-                        .map(|&i| run_mean_mass(&runs[i].fragments))
+                        .map(|&i| runs[i].mean_mass())
                         .collect::<Vec<_>>(),
                 )
                 .mean

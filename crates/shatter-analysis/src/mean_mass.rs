@@ -1,4 +1,4 @@
-//! EXPERIMENTS.md B2: the average fragment mass ⟨m⟩ = ⟨M₂/M₁⟩ versus v₀, and the
+//! docs/experiments.md B2: the average fragment mass ⟨m⟩ = ⟨M₂/M₁⟩ versus v₀, and the
 //! finite-size critical velocity v_c(R) at its maximum.
 
 use serde::Serialize;
@@ -65,11 +65,7 @@ pub fn mean_mass(runs: &[Run]) -> Vec<MeanMassRow> {
     group_points(runs)
         .into_iter()
         .map(|p| {
-            let m: Vec<f64> = p
-                .runs
-                .iter()
-                .map(|&i| run_mean_mass(&runs[i].fragments))
-                .collect();
+            let m: Vec<f64> = p.runs.iter().map(|&i| runs[i].mean_mass()).collect();
             let rel: Vec<f64> = p
                 .runs
                 .iter()
@@ -129,6 +125,22 @@ pub fn peak_position(x: &[f64], y: &[f64]) -> (f64, bool) {
     }
 }
 
+/// Spacing of an ascending grid `x` at the maximum of `y`: the mean of the
+/// gaps on both sides of the largest sample (the one gap at an end).
+pub fn grid_step(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len().min(y.len());
+    let Some(k) = (0..n).max_by(|&a, &b| y[a].total_cmp(&y[b])) else {
+        return f64::NAN;
+    };
+    let left = (k > 0).then(|| x[k] - x[k - 1]);
+    let right = (k + 1 < n).then(|| x[k + 1] - x[k]);
+    match (left, right) {
+        (Some(l), Some(r)) => 0.5 * (l + r),
+        (Some(g), None) | (None, Some(g)) => g,
+        (None, None) => f64::NAN,
+    }
+}
+
 /// Settings of the bootstrap over seeds of [`critical_velocities`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Bootstrap {
@@ -158,9 +170,16 @@ pub struct CriticalVelocity {
     pub radius: f64,
     /// v_c(R): interpolated position of the maximum of ⟨m⟩(v₀) (m/s).
     pub vc: f64,
-    /// Its standard deviation over bootstrap replicas that resample the runs
-    /// (seeds) of each point with replacement (m/s).
+    /// Its uncertainty (m/s): the bootstrap spread and the grid resolution in
+    /// quadrature, √(vc_err_bootstrap² + (grid_step/2)²).
     pub vc_err: f64,
+    /// Standard deviation of v_c over bootstrap replicas that resample the runs
+    /// (seeds) of each point with replacement (m/s).
+    pub vc_err_bootstrap: f64,
+    /// Spacing of the velocity grid around the maximum: the mean of the two
+    /// gaps next to the largest sample (m/s). The interpolated maximum of a
+    /// curve that is not a parabola can be off by up to about half of it.
+    pub grid_step: f64,
     /// The largest ⟨m⟩ of the sampled points (kg).
     pub peak_mean_mass: f64,
     /// Whether the maximum lies inside the sampled v₀ range (see [`peak_position`]).
@@ -175,12 +194,7 @@ pub fn critical_velocities(runs: &[Run], bootstrap: Bootstrap) -> Vec<CriticalVe
     let points = group_points(runs);
     let per_run: Vec<Vec<f64>> = points
         .iter()
-        .map(|p: &Point| {
-            p.runs
-                .iter()
-                .map(|&i| run_mean_mass(&runs[i].fragments))
-                .collect()
-        })
+        .map(|p: &Point| p.runs.iter().map(|&i| runs[i].mean_mass()).collect())
         .collect();
     let mut out = Vec::new();
     for (radius, range) in by_radius(&points, |p| p.radius) {
@@ -214,12 +228,16 @@ pub fn critical_velocities(runs: &[Run], bootstrap: Bootstrap) -> Vec<CriticalVe
             }
         }
         let spread = MeanSe::of(&replica_vc);
+        // s.e. × √n is the standard deviation of the replicas
+        let boot = spread.se * (spread.n as f64).sqrt();
+        let step = grid_step(&v, &means);
         out.push(CriticalVelocity {
             source: sources.join(";"),
             radius,
             vc,
-            // s.e. × √n is the standard deviation of the replicas
-            vc_err: spread.se * (spread.n as f64).sqrt(),
+            vc_err: boot.hypot(0.5 * step),
+            vc_err_bootstrap: boot,
+            grid_step: step,
             peak_mean_mass: means.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             bracketed,
             velocities: v.len(),

@@ -1,4 +1,4 @@
-//! The measurements of EXPERIMENTS.md part B on synthetic runs with known answers.
+//! The measurements of docs/experiments.md part B on synthetic runs with known answers.
 
 mod common;
 
@@ -113,7 +113,16 @@ fn critical_velocity_from_the_peak_of_mean_mass() {
     assert_eq!(vcs.len(), 1);
     assert!(vcs[0].bracketed);
     assert_relative_eq!(vcs[0].vc, 137.0, max_relative = 1e-9);
-    assert!(vcs[0].vc_err.is_finite() && vcs[0].vc_err > 0.0 && vcs[0].vc_err < 5.0);
+    let c = &vcs[0];
+    assert!(c.vc_err_bootstrap.is_finite() && c.vc_err_bootstrap > 0.0 && c.vc_err_bootstrap < 5.0);
+    // the grid around the maximum (130 between 120 and 150) is 15 m/s: the
+    // error holds half of it in quadrature with the bootstrap spread
+    assert_eq!(c.grid_step, 15.0);
+    assert_relative_eq!(
+        c.vc_err,
+        c.vc_err_bootstrap.hypot(7.5),
+        max_relative = 1e-12
+    );
     // the same seed gives the same error
     let again = critical_velocities(
         &runs,
@@ -267,4 +276,82 @@ fn damage_rate_of_a_linear_ramp() {
         let expected = if k < 10 { 1e3 } else { 0.0 };
         assert_relative_eq!(*r, expected, epsilon = 1e-9, max_relative = 1e-9);
     }
+}
+
+/// The v_c estimator on synthetic ⟨m⟩(v₀) curves with a known peak that is not
+/// a parabola (a Gaussian bump of width 12 m/s at v* = 138.3 m/s on a 5 m/s
+/// grid) and seed-to-seed noise of 8 % of the peak, 5 seeds a point: over 200
+/// independent campaigns the estimate is unbiased within its spread and the
+/// quoted error covers the truth at least as often as a one-sigma interval.
+#[test]
+fn critical_velocity_estimator_on_noisy_synthetic_curves() {
+    use shatter_stats::rng::{replica_stream, standard_normal};
+    let truth = 138.3;
+    let width = 12.0;
+    let grid: Vec<f64> = (0..11).map(|k| 115.0 + 5.0 * k as f64).collect();
+    let mut estimates = Vec::new();
+    let mut covered = 0;
+    let mut boot_errors = Vec::new();
+    let campaigns = 200;
+    for c in 0..campaigns {
+        let mut rng = replica_stream(0xC0FFEE, c);
+        let mut runs = Vec::new();
+        for &v in &grid {
+            for seed in 1..=5 {
+                let peak = 0.02 * (-(v - truth) * (v - truth) / (2.0 * width * width)).exp();
+                let m = (0.002 + peak + 0.08 * 0.022 * standard_normal(&mut rng)).max(1e-6);
+                runs.push(
+                    Synthetic {
+                        velocity: v,
+                        seed,
+                        fragments: vec![(1000, 10.0), (5, m), (5, m)],
+                        ..Synthetic::default()
+                    }
+                    .run(),
+                );
+            }
+        }
+        let vcs = critical_velocities(
+            &runs,
+            Bootstrap {
+                replicas: 200,
+                seed: c,
+            },
+        );
+        let e = &vcs[0];
+        assert_eq!(e.grid_step, 5.0);
+        estimates.push(e.vc);
+        boot_errors.push(e.vc_err_bootstrap);
+        if (e.vc - truth).abs() <= e.vc_err {
+            covered += 1;
+        }
+    }
+    let n = estimates.len() as f64;
+    let mean = estimates.iter().sum::<f64>() / n;
+    let spread = (estimates.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let mean_boot = boot_errors.iter().sum::<f64>() / n;
+    // unbiased: |mean − v*| within 3 standard errors of the mean (plus the
+    // parabola's own bias on a Gaussian, well below 0.5 m/s on this grid)
+    assert!(
+        (mean - truth).abs() < 3.0 * spread / n.sqrt() + 0.5,
+        "mean {mean} vs {truth}, spread {spread}"
+    );
+    // the bootstrap spread estimates the true scatter of the estimate (a
+    // bootstrap of 5 seeds underestimates it by about √(4/5); allow 0.6–1.5)
+    let ratio = mean_boot / spread;
+    assert!(
+        (0.6..1.5).contains(&ratio),
+        "bootstrap {mean_boot} vs scatter {spread}"
+    );
+    // coverage of the quoted error (bootstrap ⊕ half the grid step): at least
+    // the 68 % of one sigma, with a binomial allowance of 3σ (≈ 10 %)
+    let coverage = covered as f64 / n;
+    eprintln!(
+        "mean {mean:.3} (truth {truth}), scatter {spread:.3}, bootstrap {mean_boot:.3}, coverage {coverage:.3}"
+    );
+    assert!(coverage >= 0.58, "coverage {coverage}");
+    // and it is not so wide as to mean nothing: the quoted error (here ≈ 2.7
+    // m/s, dominated by half the 5 m/s step) stays within 3× the true scatter
+    let quoted = (mean_boot * mean_boot + 2.5 * 2.5).sqrt();
+    assert!(quoted < 3.0 * spread, "quoted {quoted} vs scatter {spread}");
 }

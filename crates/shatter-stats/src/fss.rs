@@ -1,4 +1,4 @@
-//! Finite-size scaling of EXPERIMENTS.md B3, as wrappers over [`crate::fit`](mod@crate::fit) and
+//! Finite-size scaling of docs/experiments.md B3, as wrappers over [`crate::fit`](mod@crate::fit) and
 //! [`crate::collapse`](mod@crate::collapse).
 //!
 //! - v_c(R) = v_c(∞) + A R^(−1/ν): [`fit_critical_velocity`];
@@ -30,7 +30,7 @@ pub struct CriticalVelocityFit {
 }
 
 /// Fits v_c(R) = v_c(∞) + A R^(−1/ν) to the finite-size critical velocities
-/// (EXPERIMENTS.md B3) by [`fit_offset_power_law`] (least squares in linear space,
+/// (docs/experiments.md B3) by [`fit_offset_power_law`] (least squares in linear space,
 /// errors as described in [`crate::fit`](mod@crate::fit)). Needs ≥ 3 sizes with errors, ≥ 4 without.
 pub fn fit_critical_velocity(
     r: &[f64],
@@ -44,6 +44,168 @@ pub fn fit_critical_velocity(
         amplitude: (f.params[1], f.errors[1]),
         nu: (1.0 / mu, f.errors[2] / (mu * mu)),
         fit: f,
+    })
+}
+
+/// One point of the χ² profile of v_c(R) = v_c(∞) + A R^(−1/ν) over ν.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct VcProfilePoint {
+    /// ν, held fixed.
+    pub nu: f64,
+    /// Best v_c(∞) at this ν and its error (from the 2 × 2 normal equations).
+    pub v_c_inf: f64,
+    pub v_c_inf_err: f64,
+    /// Best A at this ν and its error.
+    pub amplitude: f64,
+    pub amplitude_err: f64,
+    /// χ² = Σ ((v_c,i − v_c(∞) − A R_i^(−1/ν)) / σ_i)² (σ_i = 1 without errors).
+    pub chi2: f64,
+}
+
+/// The χ² profile of the v_c(R) fit over ν and what it determines.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VcProfile {
+    /// The profile, ν ascending.
+    pub points: Vec<VcProfilePoint>,
+    /// Number of radii.
+    pub sizes: usize,
+    /// Degrees of freedom of the fit with ν free: sizes − 3.
+    pub dof: i64,
+    /// The grid point of least χ².
+    pub best: VcProfilePoint,
+    /// ν range with χ² ≤ χ²_min + 1 (the one-sigma profile interval of ν);
+    /// an end on the edge of the grid means the interval reaches beyond it.
+    pub nu_interval: (f64, f64),
+    /// The range of v_c(∞) over that ν interval, widened by each point's own error.
+    pub v_c_inf_interval: (f64, f64),
+    /// Whether the interval ends inside the ν grid on both sides.
+    pub nu_bounded: bool,
+}
+
+/// Weighted linear least squares of y = c + a g at fixed g: returns
+/// (c, σ_c, a, σ_a, χ²), or `None` when the normal equations are singular.
+fn line_fit(g: &[f64], y: &[f64], w: &[f64]) -> Option<(f64, f64, f64, f64, f64)> {
+    let (mut s, mut sg, mut sgg, mut sy, mut sgy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for ((&g, &y), &w) in g.iter().zip(y).zip(w) {
+        s += w;
+        sg += w * g;
+        sgg += w * g * g;
+        sy += w * y;
+        sgy += w * g * y;
+    }
+    let det = s * sgg - sg * sg;
+    if !(det.abs() > 1e-300 * s * sgg) || !det.is_finite() {
+        return None;
+    }
+    let a = (s * sgy - sg * sy) / det;
+    let c = (sgg * sy - sg * sgy) / det;
+    let chi2 = g
+        .iter()
+        .zip(y)
+        .zip(w)
+        .map(|((&g, &y), &w)| w * (y - c - a * g).powi(2))
+        .sum();
+    Some((c, (sgg / det).sqrt(), a, (s / det).sqrt(), chi2))
+}
+
+/// χ² profile of v_c(R) = v_c(∞) + A R^(−1/ν) over the ν values `nus`
+/// (docs/experiments.md B3): at each ν the model is linear in (v_c(∞), A), which
+/// weighted least squares gives exactly, so the profile shows how well the
+/// data fix ν and, through it, v_c(∞).
+///
+/// # Model
+/// χ²(ν) = min over (c, A) of Σ_i w_i (v_i − c − A R_i^(−1/ν))², w_i = 1/σ_i²
+/// (1 without errors). The one-sigma interval of ν is χ²(ν) ≤ χ²_min + 1
+/// (Wilks; Press et al., *Numerical Recipes* §15.6). With n sizes the fit with
+/// ν free has n − 3 degrees of freedom: with three sizes it passes through the
+/// points (χ²_min = 0), and only the profile's shape tells what is determined.
+pub fn profile_critical_velocity(
+    r: &[f64],
+    v_c: &[f64],
+    err: Option<&[f64]>,
+    nus: &[f64],
+) -> Result<VcProfile, StatsError> {
+    if r.len() != v_c.len() || err.is_some_and(|e| e.len() != r.len()) {
+        return Err(StatsError::BadParameter {
+            name: "profile_critical_velocity lengths",
+            value: r.len() as f64,
+            allowed: "r, v_c and err of equal length",
+        });
+    }
+    if r.len() < 2 {
+        return Err(StatsError::BadParameter {
+            name: "sizes",
+            value: r.len() as f64,
+            allowed: ">= 2",
+        });
+    }
+    if let Some(&bad) = r.iter().find(|x| !(**x > 0.0)) {
+        return Err(StatsError::BadParameter {
+            name: "R",
+            value: bad,
+            allowed: "> 0",
+        });
+    }
+    let w: Vec<f64> = match err {
+        Some(e) => e.iter().map(|s| 1.0 / (s * s)).collect(),
+        None => vec![1.0; r.len()],
+    };
+    if w.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
+        return Err(StatsError::BadParameter {
+            name: "errors",
+            value: f64::NAN,
+            allowed: "finite and > 0",
+        });
+    }
+    let mut nus: Vec<f64> = nus.iter().copied().filter(|n| *n > 0.0).collect();
+    nus.sort_by(f64::total_cmp);
+    let mut points = Vec::with_capacity(nus.len());
+    for nu in nus {
+        let g: Vec<f64> = r.iter().map(|r| r.powf(-1.0 / nu)).collect();
+        if let Some((c, sc, a, sa, chi2)) = line_fit(&g, v_c, &w) {
+            points.push(VcProfilePoint {
+                nu,
+                v_c_inf: c,
+                v_c_inf_err: sc,
+                amplitude: a,
+                amplitude_err: sa,
+                chi2,
+            });
+        }
+    }
+    let best = *points
+        .iter()
+        .min_by(|a, b| a.chi2.total_cmp(&b.chi2))
+        .ok_or(StatsError::NumericalFailure {
+            what: "v_c(R) profile",
+            reason: "no ν of the grid gives a fit".into(),
+        })?;
+    let inside: Vec<&VcProfilePoint> = points
+        .iter()
+        .filter(|p| p.chi2 <= best.chi2 + 1.0)
+        .collect();
+    let nu_interval = (
+        inside.first().map_or(best.nu, |p| p.nu),
+        inside.last().map_or(best.nu, |p| p.nu),
+    );
+    let v_c_inf_interval = inside
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |acc, p| {
+            (
+                acc.0.min(p.v_c_inf - p.v_c_inf_err),
+                acc.1.max(p.v_c_inf + p.v_c_inf_err),
+            )
+        });
+    let first = points.first().map_or(f64::NAN, |p| p.nu);
+    let last = points.last().map_or(f64::NAN, |p| p.nu);
+    Ok(VcProfile {
+        sizes: r.len(),
+        dof: r.len() as i64 - 3,
+        best,
+        nu_bounded: nu_interval.0 > first && nu_interval.1 < last,
+        nu_interval,
+        v_c_inf_interval,
+        points,
     })
 }
 
@@ -135,7 +297,7 @@ fn fss_collapse(
 }
 
 /// Collapse ⟨M_max/M_tot⟩(v₀, R) = R^(−β/ν) F₁((v₀ − v_c(∞)) R^(1/ν))
-/// (EXPERIMENTS.md B3): x' = (v₀ − v_c) R^(1/ν), y' = y R^(β/ν). Returns ν, β
+/// (docs/experiments.md B3): x' = (v₀ − v_c) R^(1/ν), y' = y R^(β/ν). Returns ν, β
 /// (and v_c(∞) if fitted) with the collapse uncertainties of `opts.errors`.
 pub fn collapse_order_parameter(
     curves: &[Curve],
@@ -145,7 +307,7 @@ pub fn collapse_order_parameter(
     fss_collapse(curves, start, opts, 1.0, "beta")
 }
 
-/// Collapse ⟨m⟩(v₀, R) = R^(γ/ν) F₂((v₀ − v_c(∞)) R^(1/ν)) (EXPERIMENTS.md B3):
+/// Collapse ⟨m⟩(v₀, R) = R^(γ/ν) F₂((v₀ − v_c(∞)) R^(1/ν)) (docs/experiments.md B3):
 /// x' = (v₀ − v_c) R^(1/ν), y' = y R^(−γ/ν). Returns ν, γ (and v_c(∞) if fitted).
 pub fn collapse_mean_mass(
     curves: &[Curve],

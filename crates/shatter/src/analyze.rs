@@ -1,4 +1,4 @@
-//! `shatter analyze`: the measurements of EXPERIMENTS.md parts A (`shatter
+//! `shatter analyze`: the measurements of docs/experiments.md parts A (`shatter
 //! bend` runs), B (`shatter impact` runs) and D (`shatter fbm` runs) from run
 //! directories and campaigns, as tidy CSV tables, PNG + SVG plots and the key
 //! numbers on the terminal. All the work is in `shatter-analysis`; this is the
@@ -89,10 +89,13 @@ pub enum Measurement {
 /// Arguments of `shatter analyze`.
 #[derive(Args, Debug, Clone)]
 pub struct AnalyzeArgs {
-    /// The measurement (EXPERIMENTS.md parts A, B and D).
+    /// The measurement (docs/experiments.md parts A, B and D).
     #[arg(value_enum)]
     pub measurement: Measurement,
-    /// Campaign directories and/or run directories (or directories of run directories).
+    /// Campaign directories and/or run directories (or directories of run
+    /// directories), or collected tables (`collected.csv` of `shatter
+    /// collect`: enough for order-parameter, mean-mass, fss, total-damage and
+    /// elastic, which need only the summary scalars).
     #[arg(required = true, value_name = "INPUT")]
     pub inputs: Vec<PathBuf>,
     /// Output directory of the tables and plots (default: FIRST_INPUT/analysis).
@@ -253,6 +256,18 @@ impl Shared<'_> {
     }
 }
 
+/// Refuses runs read from a collected table for a measurement that needs a
+/// per-run file the table does not carry.
+fn needs_run_dirs(runs: &[Run], what: &str, file: &str) -> Result<(), Failure> {
+    if runs.iter().any(Run::from_table) {
+        return Err(Failure::input(format!(
+            "{what} needs each run's {file}; a collected table (collected.csv) has only the \
+             summary scalars: give the campaign or run directories instead"
+        )));
+    }
+    Ok(())
+}
+
 fn largest_radius(runs: &[Run]) -> f64 {
     runs.iter()
         .map(|r| r.params.radius)
@@ -297,9 +312,11 @@ fn b2(s: &mut Shared, out: &Path) -> Result<(), Failure> {
     )?;
     for c in &vcs {
         println!(
-            "  R = {}: v_c = {} m/s{} (peak <m> = {:.4e} kg, {} velocities)",
+            "  R = {}: v_c = {} m/s (bootstrap {:.2}, grid step {:.1}){} (peak <m> = {:.4e} kg, {} velocities)",
             mm(c.radius),
             fit_pm(c.vc, c.vc_err),
+            c.vc_err_bootstrap,
+            c.grid_step,
             if c.bracketed {
                 ""
             } else {
@@ -350,6 +367,37 @@ fn b3(s: &mut Shared, out: &Path) -> Result<(), Failure> {
     if let Some(e) = &analysis.vc_fit_error {
         println!("  v_c(R) fit not possible ({e}); v_c(inf) fitted by the collapses");
     }
+    if let Some(p) = &analysis.vc_profile {
+        table(out, "b3_vc_profile", &p.points)?;
+        figure(
+            out,
+            "b3_vc_profile",
+            &shatter_analysis::fss::plot_vc_profile(p),
+        )?;
+        println!(
+            "  v_c(R) = v_c(inf) + A R^(-1/nu), chi2 profile over nu: {} radii, {} degrees of freedom with nu free",
+            p.sizes, p.dof
+        );
+        println!(
+            "    least chi2 = {:.4} at nu = {:.3}: v_c(inf) = {} m/s, A = {}",
+            p.best.chi2,
+            p.best.nu,
+            fit_pm(p.best.v_c_inf, p.best.v_c_inf_err),
+            fit_pm(p.best.amplitude, p.best.amplitude_err)
+        );
+        println!(
+            "    chi2 <= chi2_min + 1 for nu in [{:.3}, {:.3}]{}; v_c(inf) over that range: [{:.1}, {:.1}] m/s",
+            p.nu_interval.0,
+            p.nu_interval.1,
+            if p.nu_bounded {
+                ""
+            } else {
+                " (the interval reaches the edge of the grid 0.1–10: nu not determined)"
+            },
+            p.v_c_inf_interval.0,
+            p.v_c_inf_interval.1
+        );
+    }
     for e in &exponents {
         println!(
             "  {:<8} {:<20} {}",
@@ -363,6 +411,7 @@ fn b3(s: &mut Shared, out: &Path) -> Result<(), Failure> {
 
 fn b4(s: &mut Shared, args: &AnalyzeArgs, out: &Path) -> Result<(), Failure> {
     println!("B4 fragment mass distribution");
+    needs_run_dirs(s.runs, "B4", "fragments.csv")?;
     let radius = args.radius.unwrap_or_else(|| largest_radius(s.runs));
     let vc = s.vc(args.vc, radius);
     let rows = s.mean_mass().to_vec();
@@ -423,6 +472,7 @@ fn b5(
     out: &Path,
     write: bool,
 ) -> Result<Vec<(String, f64, f64)>, Failure> {
+    needs_run_dirs(s.runs, "B5", "timeseries.csv")?;
     let radius = args.radius.unwrap_or_else(|| largest_radius(s.runs));
     let vc = s.vc(args.vc, radius);
     let options = DamageRateOptions {
@@ -675,7 +725,7 @@ impl Skipped {
     }
 }
 
-/// D1 or D2 over `shatter fbm` run directories (EXPERIMENTS.md part D).
+/// D1 or D2 over `shatter fbm` run directories (docs/experiments.md part D).
 fn fbm(args: &AnalyzeArgs) -> Result<(), Failure> {
     if !(args.near_failure > 0.0 && args.near_failure < 1.0) {
         return Err(Failure::input(format!(

@@ -478,3 +478,114 @@ fn a_failed_point_is_logged_and_the_others_finish() {
     let table = Table::read(&out.join("collected.csv"));
     assert_eq!(table.column("run.dt"), ["1e-8"]);
 }
+
+/// Copies a directory tree.
+fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_tree(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}
+
+/// `collect --export` writes a light copy (table, manifest, each point's
+/// config, summary and fragment history, nothing else); the analyses that
+/// need only summaries give the same tables from the exported collected.csv
+/// as from the full campaign; B4 refuses the table with exit 2; and the copy,
+/// put back as a campaign directory, lets `sweep` resume: nothing is run again.
+#[test]
+fn an_exported_campaign_analyses_and_resumes_without_the_runs() {
+    let scratch = Scratch::new("export");
+    let out = scratch.path("smoke");
+    sweep(&scratch.0, &smoke_campaign(), &out, &["--jobs", "2"]);
+    let light = scratch.path("light");
+    let (dir, dest) = (out.display().to_string(), light.display().to_string());
+    assert_success(
+        &shatter(&scratch.0, &["collect", &dir, "--export", &dest]),
+        "shatter collect --export",
+    );
+    assert_eq!(
+        read(&light.join("collected.csv")),
+        read(&out.join("collected.csv"))
+    );
+    assert_eq!(
+        read(&light.join("manifest.json")),
+        read(&out.join("manifest.json"))
+    );
+    let points = finished_points(&out);
+    assert_eq!(finished_points(&light), points);
+    for p in &points {
+        let mut files: Vec<String> = std::fs::read_dir(light.join("points").join(p))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        files.sort();
+        assert_eq!(
+            files,
+            ["config.toml", "fragment_history.csv", "summary.json"]
+        );
+    }
+
+    // B1 and B2 from the table equal those from the run directories
+    let table = light.join("collected.csv").display().to_string();
+    for (input, name) in [(&dir, "from-runs"), (&table, "from-table")] {
+        let an = scratch.path(name).display().to_string();
+        assert_success(
+            &shatter(
+                &scratch.0,
+                &["analyze", "order-parameter", input, "--out", &an],
+            ),
+            "analyze order-parameter",
+        );
+        assert_success(
+            &shatter(&scratch.0, &["analyze", "mean-mass", input, "--out", &an]),
+            "analyze mean-mass",
+        );
+    }
+    for file in ["b1_order_parameter.csv", "b2_mean_mass.csv"] {
+        let a = String::from_utf8(read(&scratch.path("from-runs").join(file))).unwrap();
+        let b = String::from_utf8(read(&scratch.path("from-table").join(file))).unwrap();
+        // the source column names the campaign directory in both cases
+        assert_eq!(
+            a.replace("smoke", "X"),
+            b.replace("light", "X"),
+            "{file} differs between run directories and the table"
+        );
+    }
+    let refused = shatter(
+        &scratch.0,
+        &["analyze", "mass-distribution", &table, "--out", &dest],
+    );
+    assert_eq!(refused.status.code(), Some(2), "{}", stderr(&refused));
+    assert!(
+        stderr(&refused).contains("fragments.csv"),
+        "{}",
+        stderr(&refused)
+    );
+
+    // resume from the light copy: every point counts as finished
+    let resumed = scratch.path("resumed");
+    copy_tree(&light, &resumed);
+    let before: Vec<_> = points
+        .iter()
+        .map(|p| version(&resumed.join("points").join(p).join("summary.json")))
+        .collect();
+    sweep(&scratch.0, &smoke_campaign(), &resumed, &["--jobs", "2"]);
+    let after: Vec<_> = points
+        .iter()
+        .map(|p| version(&resumed.join("points").join(p).join("summary.json")))
+        .collect();
+    assert_eq!(before, after, "no point was run again");
+    assert!(
+        !resumed
+            .join("points")
+            .join(&points[0])
+            .join("breaks.csv")
+            .exists()
+    );
+}

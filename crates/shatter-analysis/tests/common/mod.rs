@@ -128,6 +128,7 @@ impl Synthetic {
                 particles: 1000,
                 max_compression: Some(self.max_compression),
                 last_contact_time: Some(self.last_contact_time),
+                mean_mass: None,
             },
             fragments,
             damage_series: DamageSeries {

@@ -21,6 +21,48 @@ pub struct CollectArgs {
     /// The table to write (default: CAMPAIGN_DIR/collected.csv).
     #[arg(long, short)]
     pub out: Option<PathBuf>,
+    /// Also write a light copy of the campaign into this directory, small
+    /// enough to commit: collected.csv, manifest.json and, per finished point,
+    /// points/DIR/{config.toml, summary.json, fragment_history.csv}. Copied
+    /// back into a campaign directory, it lets `shatter sweep` resume there
+    /// (finished points are skipped); `shatter analyze … EXPORT/collected.csv`
+    /// reads the table.
+    #[arg(long, value_name = "DIR")]
+    pub export: Option<PathBuf>,
+}
+
+/// Files of a finished point that `--export` copies (the ones that exist).
+const EXPORTED_FILES: &[&str] = &["config.toml", "summary.json", "fragment_history.csv"];
+
+/// Writes the light copy of `--export`.
+fn export(
+    layout: &Layout,
+    manifest: &Manifest,
+    finished: &[&str],
+    table: &std::path::Path,
+    dest: &std::path::Path,
+) -> std::io::Result<()> {
+    std::fs::create_dir_all(dest.join("points"))?;
+    std::fs::copy(layout.manifest(), dest.join("manifest.json"))?;
+    let target = dest.join("collected.csv");
+    if std::fs::canonicalize(table).ok() != std::fs::canonicalize(&target).ok() {
+        std::fs::copy(table, &target)?;
+    }
+    for point in &manifest.points {
+        if !finished.contains(&point.dir.as_str()) {
+            continue;
+        }
+        let from = layout.point(&point.dir);
+        let to = dest.join("points").join(&point.dir);
+        std::fs::create_dir_all(&to)?;
+        for file in EXPORTED_FILES {
+            let source = from.join(file);
+            if source.is_file() {
+                std::fs::copy(&source, to.join(file))?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Runs `shatter collect`. Unfinished points are left out with a warning
@@ -102,6 +144,16 @@ pub fn collect(args: &CollectArgs) -> Result<(), Failure> {
         manifest.name,
         out.display()
     );
+    if let Some(dest) = &args.export {
+        let finished: Vec<&str> = rows.iter().map(|(p, _)| p.dir.as_str()).collect();
+        export(&layout, &manifest, &finished, &out, dest)
+            .map_err(|e| Failure::run(format!("cannot export to {}: {e}", dest.display())))?;
+        println!(
+            "exported {} points (config, summary, fragment history) to {}",
+            finished.len(),
+            dest.display()
+        );
+    }
     if !missing.is_empty() {
         const SHOWN: usize = 10;
         let mut list = missing[..missing.len().min(SHOWN)].join(", ");
