@@ -1,5 +1,5 @@
 //! The co-rotational 2D Timoshenko beam between the centroids of two bonded
-//! polygons (MODEL.md §2.3 and Appendix A, 2D).
+//! polygons (docs/model.md §2.3 and Appendix A, 2D).
 //!
 //! The rest state is the state at construction, so a beam is stress-free when
 //! made and a rigid motion of the pair, of any size, leaves it unloaded. The loads
@@ -36,13 +36,13 @@ pub fn wrap_angle(angle: f64) -> f64 {
 pub struct BeamMaterial2 {
     /// Young's modulus E (Pa).
     pub youngs_modulus: f64,
-    /// Shear modulus G (Pa); MODEL.md §2.3 takes G = E/2 (b = 2a).
+    /// Shear modulus G (Pa); docs/model.md §2.3 takes G = E/2 (b = 2a).
     pub shear_modulus: f64,
-    /// Out-of-plane thickness t (m); PARAMETERS.md: t = l_p.
+    /// Out-of-plane thickness t (m); docs/model.md §2.6: t = l_p.
     pub thickness: f64,
 }
 
-/// The stiffness constants of one beam (MODEL.md §2.3).
+/// The stiffness constants of one beam (docs/model.md §2.3).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BeamStiffness2 {
     /// α = 1/a = E S / l₀, the axial stiffness (N/m).
@@ -58,7 +58,7 @@ impl BeamStiffness2 {
     /// shared Voronoi edge of length w.
     ///
     /// # Model
-    /// MODEL.md §2.3 with PARAMETERS.md (2D table, thickness t): section area
+    /// docs/model.md §2.3 with §2.6 (thickness t) and §6, item 13: section area
     /// S = w t (m²) and second moment I = t w³/12 (m⁴), the rectangle w × t
     /// bending in the plane. (§2.3 writes I = t·S³/12 with S "the length of the
     /// shared edge"; with S = w t that would be m⁷, so S there is the edge
@@ -155,7 +155,7 @@ pub struct BeamLoads2 {
 
 impl BeamLoads2 {
     /// max(Θ_i, Θ_j) = max(|θ_i|, |θ_j|), the rotation term of the breaking rule
-    /// (MODEL.md §1.2; `shatter_core::breaking::breaking_index`).
+    /// (docs/model.md §1.2; `shatter_core::breaking::breaking_index`).
     #[inline]
     pub fn theta_max(&self) -> f64 {
         self.theta_i.abs().max(self.theta_j.abs())
@@ -165,7 +165,7 @@ impl BeamLoads2 {
 /// The loads of a co-rotational Timoshenko beam on its two ends.
 ///
 /// # Model
-/// MODEL.md Appendix A (2D) with the constants of §2.3 ([`BeamStiffness2`]):
+/// docs/model.md Appendix A (2D) with the constants of §2.3 ([`BeamStiffness2`]):
 /// l = |x_j − x_i|, n = (x_j − x_i)/l, t = ẑ × n, ψ = the signed angle from n₀
 /// to n (the chord's rotation since creation), θ_i = φ_i − φ_i⁰ − ψ and
 /// θ_j = φ_j − φ_j⁰ − ψ wrapped to (−π, π];

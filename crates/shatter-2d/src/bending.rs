@@ -1,9 +1,9 @@
-//! The three-point-bending experiment (MODEL.md §2.5): a Voronoi bar on two
+//! The three-point-bending experiment (docs/model.md §2.5): a Voronoi bar on two
 //! fixed square plates, loaded at mid-span by a third plate moving down at
 //! constant speed, breaking only along the weak interface (the beams that cross
 //! the vertical mid-line).
 //!
-//! The run records what the crackling-noise measurements (EXPERIMENTS.md
+//! The run records what the crackling-noise measurements (docs/experiments.md
 //! A1–A6, in `shatter-analysis`) need: the loading curve, every break with its
 //! height on the interface, the interface beams ordered by height, and the beam
 //! stresses at the moment the crack tip first reaches half the depth.
@@ -83,7 +83,7 @@ pub struct Bend {
     /// Steps of all breaks, in order (one entry per break).
     pub break_steps: Vec<u64>,
     /// The most breaks in one step (the source asks for at most 1 after the
-    /// peak, PARAMETERS.md: loading speed).
+    /// peak, docs/model.md §2.6, `plates.velocity`).
     pub max_breaks_per_step: usize,
     pub dt: f64,
     /// ω_max of the built bar (rad/s), which set dt.
@@ -94,13 +94,13 @@ pub struct Bend {
     /// Depth L_c of the bar (m).
     pub depth: f64,
     /// The interface beams ordered by `y_interface`, bottom (tensile edge)
-    /// first: the order that defines the crack tip (EXPERIMENTS.md A4).
+    /// first: the order that defines the crack tip (docs/experiments.md A4).
     pub interface_order: Vec<u32>,
     /// Position in `interface_order` of the crack tip, the first intact beam
     /// from the bottom (`interface_order.len()` once all are broken).
     pub tip: usize,
     /// The step at which the crack tip first lay at or above half the depth
-    /// (the moment of the profiles of EXPERIMENTS.md A5, A6).
+    /// (the moment of the profiles of docs/experiments.md A5, A6).
     pub half_height_step: Option<u64>,
 }
 
@@ -117,7 +117,7 @@ pub fn damping_rate(restitution: f64, omega0: f64) -> f64 {
 /// Number of bursts among the steps of the breaks, in ascending order:
 /// consecutive breaks closer in time than t_corr = `correlation_steps`·dt
 /// belong to one burst, so a gap of exactly t_corr starts a new one
-/// (EXPERIMENTS.md A3, without the spatial filter; the same rule as
+/// (docs/experiments.md A3, without the spatial filter; the same rule as
 /// `shatter analyze bend-bursts`). Counted in steps, so no rounding of times
 /// can move a break across the boundary.
 pub fn count_bursts(break_steps: &[u64], correlation_steps: f64) -> usize {
@@ -375,7 +375,7 @@ impl Bend {
 mod tests {
     use super::*;
 
-    /// The crack tip is the lowest intact interface beam (EXPERIMENTS.md A4),
+    /// The crack tip is the lowest intact interface beam (docs/experiments.md A4),
     /// whatever the order in which the beams break; the half-height moment is
     /// the first step with the tip at or above L_c/2.
     #[test]

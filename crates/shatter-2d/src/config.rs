@@ -1,5 +1,5 @@
-//! The configuration of the three-point-bending experiment (MODEL.md §2.5,
-//! PARAMETERS.md, 2D table).
+//! The configuration of the three-point-bending experiment (docs/model.md §2.5,
+//! §2.6).
 //!
 //! The embedded, commented TOML file `bend_default.toml` is the single source
 //! of the defaults: [`BendConfig::default`] parses it, and `shatter config
@@ -60,7 +60,7 @@ pub struct DampingConfig {
     pub background_damping: f64,
 }
 
-/// The Weibull scales of the thresholds (EXPERIMENTS.md A2).
+/// The Weibull scales of the thresholds (docs/experiments.md A2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Limit {
@@ -91,7 +91,7 @@ impl BreakingConfig {
         }
     }
 
-    /// The threshold distribution of the interface beams (MODEL.md §1.2).
+    /// The threshold distribution of the interface beams (docs/model.md §1.2).
     pub fn thresholds(&self) -> Thresholds {
         let (strain_scale, theta_scale) = self.scales();
         Thresholds::Weibull {
@@ -235,7 +235,7 @@ impl Validate for BendConfig {
             out.push(Invalid::new(
                 "run.steps_per_period",
                 r.steps_per_period,
-                "a finite number >= 50 (MODEL.md App. C)",
+                "a finite number >= 50 (docs/model.md App. C)",
             ));
         }
         positive(&mut out, "run.max_time", r.max_time);

@@ -1,4 +1,4 @@
-//! The 2D polygon model (MODEL.md §2): convex polygons and their mass
+//! The 2D polygon model (docs/model.md §2): convex polygons and their mass
 //! properties, the jittered-lattice Voronoi tessellation, the overlap force
 //! between polygons and the co-rotational Timoshenko beams that glue them.
 //!

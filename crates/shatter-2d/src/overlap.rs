@@ -1,4 +1,4 @@
-//! The overlap (repulsion) force between two convex polygons (MODEL.md §2.2):
+//! The overlap (repulsion) force between two convex polygons (docs/model.md §2.2):
 //! their intersection polygon, its area, the contact line between the two points
 //! where the outlines cross, and the loads with damping and Coulomb friction.
 //!
@@ -367,7 +367,7 @@ fn outline_crossings_in(
 /// scale the smaller bounding-box size of the two.
 ///
 /// # Model
-/// MODEL.md §2.2 (Tillemans & Herrmann, Physica A 217, 261 (1995); Kun &
+/// docs/model.md §2.2 (Tillemans & Herrmann, Physica A 217, 261 (1995); Kun &
 /// Herrmann, Comput. Methods Appl. Mech. Eng. 138, 3 (1996)): the intersection
 /// polygon gives the area A; its outline crosses from one polygon's boundary to
 /// the other's at P₁, P₂, the contact line. The normal is ⟂ P₁P₂ with the sign
@@ -844,7 +844,7 @@ fn farthest_pair(points: &[DVec2]) -> (DVec2, DVec2) {
 ///
 /// # Model
 /// **\[resolved\]** harmonic mean of the two equivalent diameters,
-/// 1/L_c = ½ (1/d_i + 1/d_j), i.e. L_c = 2 d_i d_j/(d_i + d_j) (MODEL.md §2.2).
+/// 1/L_c = ½ (1/d_i + 1/d_j), i.e. L_c = 2 d_i d_j/(d_i + d_j) (docs/model.md §2.2).
 #[inline]
 pub fn characteristic_length(d_i: f64, d_j: f64) -> f64 {
     2.0 * d_i * d_j / (d_i + d_j)
@@ -853,7 +853,7 @@ pub fn characteristic_length(d_i: f64, d_j: f64) -> f64 {
 /// Magnitude of the elastic overlap force (N).
 ///
 /// # Model
-/// F = Y A t / L_c (MODEL.md §2.2; PARAMETERS.md: the 2D model has thickness t):
+/// F = Y A t / L_c (docs/model.md §2.2; §2.6: the 2D model has thickness t):
 /// Y the grains' Young's modulus (Pa), A the overlap area (m²), t the thickness
 /// (m), L_c = [`characteristic_length`] (m).
 #[inline]
@@ -938,7 +938,7 @@ pub struct ContactLoads2 {
 /// - normal damping: F_d = −γ_n m* (v_ij·n) n;
 /// - friction: F_s = −min(γ_t m* |v_s|, μ |F_N|) v̂_s, v_s = v_ij − (v_ij·n) n,
 ///   F_N = F_e + F_d·n (the Coulomb cap is μ times the normal force, as in the 3D
-///   law of MODEL.md §3.2);
+///   law of docs/model.md §3.2);
 /// - torques about the centroids: τ_i = (P − c_i) × F, τ_j = (P − c_j) × (−F).
 ///
 /// Both forces act at P, so the total force is zero exactly and the total torque

@@ -1,5 +1,5 @@
 //! Convex polygons as fixed-capacity counter-clockwise vertex lists, their mass
-//! properties (MODEL.md §2.1) and the numerical tolerances of the 2D geometry.
+//! properties (docs/model.md §2.1) and the numerical tolerances of the 2D geometry.
 //!
 //! Everything here but the construction of [`Outlines`] is a pure function
 //! of the vertices and allocates nothing.
@@ -133,7 +133,7 @@ pub fn area_centroid(vertices: &[DVec2]) -> (f64, DVec2) {
 /// For each fan triangle (c, x_k, x_{k+1}) with p = x_k − c, q = x_{k+1} − c:
 /// J_k = (p × q)/12 · (p·p + p·q + q·q); J = Σ J_k (e.g. Steger, "On the
 /// calculation of arbitrary moments of polygons", 1996). The moment of inertia of
-/// a polygon of density ρ and thickness t is ρ t J (MODEL.md §2.1). Positive for
+/// a polygon of density ρ and thickness t is ρ t J (docs/model.md §2.1). Positive for
 /// a counter-clockwise polygon.
 pub fn polar_second_moment(vertices: &[DVec2]) -> f64 {
     let (_, c) = area_centroid(vertices);
@@ -158,7 +158,7 @@ pub fn equivalent_diameter(area: f64) -> f64 {
 /// # Model
 /// m = ρ A t and I = ρ t J, J the polar second moment of area about the
 /// centroid ([`polar_second_moment`]); ρ the density (kg/m³), t the
-/// out-of-plane thickness (m) (MODEL.md §2.1, PARAMETERS.md: t = l_p).
+/// out-of-plane thickness (m) (docs/model.md §2.1, §2.6: t = l_p).
 #[inline]
 pub fn mass_properties(vertices: &[DVec2], density: f64, thickness: f64) -> (f64, f64) {
     let area = signed_area(vertices);

@@ -1,4 +1,4 @@
-//! The 2D solid (MODEL.md §2): Voronoi polygons as rigid bodies glued by
+//! The 2D solid (docs/model.md §2): Voronoi polygons as rigid bodies glued by
 //! breakable Timoshenko beams, repelling by their overlap, plus loading plates
 //! that move on prescribed paths and act on the polygons only by overlap.
 //!
@@ -8,7 +8,7 @@
 //! order) → polygon–polygon and polygon–plate overlaps → fixed-order gather
 //! per polygon → correct. Every parallel loop writes one slot per beam, pair
 //! or polygon, and every sum runs in a fixed order, so the result does not
-//! depend on the number of threads (MODEL.md §1.4).
+//! depend on the number of threads (docs/model.md §1.4).
 //!
 //! Nothing in the step allocates. The cost is in the exact overlaps of the
 //! compressed neighbours (BENCHMARKS.md, 2D): a cheap rejection comes first —
@@ -40,7 +40,7 @@ const MIN_PAR_LEN: usize = 256;
 /// [`Candidates::pair_hint`] of a pair that overlapped in the last step.
 const OVERLAPPING: u8 = u8::MAX;
 
-/// The random stream of the beam thresholds (MODEL.md §1.4): separate from the
+/// The random stream of the beam thresholds (docs/model.md §1.4): separate from the
 /// Voronoi seeds, so that changing the Weibull exponent keeps the geometry.
 pub const THRESHOLD_STREAM: &str = "bend-beam-thresholds";
 
@@ -355,7 +355,7 @@ pub struct StageTimers {
 /// Loads of the stiffness-proportional (Rayleigh) damping of one beam.
 ///
 /// # Model
-/// MODEL.md §2.4, "a viscous term on the relative velocity of beam ends
+/// docs/model.md §2.4, "a viscous term on the relative velocity of beam ends
 /// proportional to the beam's stiffness": the beam's linear stiffness applied to
 /// the end velocities, times η (s). With n, t = ẑ × n the current chord and its
 /// normal, Δv = v_j − v_i, the rates ė = Δv·n (axial), ψ̇ = Δv·t / l (chord
@@ -475,7 +475,7 @@ fn edge_separates(a: &[DVec2], k: usize, b: &[DVec2], margin: f64) -> bool {
 /// Angular frequency of the fastest mode of the built bar (rad/s).
 ///
 /// # Model
-/// MODEL.md App. C per polygon k: ω_t² = Σ_b max(α_b, β_b) / m_k over its beams
+/// docs/model.md App. C per polygon k: ω_t² = Σ_b max(α_b, β_b) / m_k over its beams
 /// (the sum bounds z·k), ω_r² = Σ_b δ_b l₀,b² / I_k, and the overlap stiffness
 /// k_c ≈ Y t (the force Y A t / L_c with A ≈ w ξ, w ≈ L_c) of a polygon on a
 /// plate (Y of the plates) or on another polygon: ω_c² = z_c Y t / m_k with
@@ -727,7 +727,7 @@ impl Solid {
                 .any(|(q, x0)| q.position.distance_squared(*x0) > limit2)
     }
 
-    /// One time step of length `params.dt` (MODEL.md §1.1, §1.2, §2).
+    /// One time step of length `params.dt` (docs/model.md §1.1, §1.2, §2).
     pub fn step(&mut self) {
         let mut clock = std::time::Instant::now();
         let mut lap = |slot: &mut f64| {

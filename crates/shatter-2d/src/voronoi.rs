@@ -1,11 +1,11 @@
-//! The jittered-lattice Voronoi tessellation of the bar (MODEL.md §2.1): seeds,
+//! The jittered-lattice Voronoi tessellation of the bar (docs/model.md §2.1): seeds,
 //! one convex cell per seed, and the shared edges that become beams (§2.3).
 //!
 //! Each cell is built on its own, Voro++-style: a box around the seed is clipped
 //! by the perpendicular bisectors of the seeds in the surrounding block of lattice
 //! cells, and the security-radius test proves that no farther seed could still cut
 //! it. No global structure, O(N), parallel per cell and bit-identical for any
-//! number of threads (reference/crates-and-style.md §1.2).
+//! number of threads (docs/architecture.md, "Dependencies").
 
 use crate::clip::{HalfPlane, TaggedPolygon, clip_half_plane};
 use crate::polygon::{ConvexPolygon, MAX_VERTICES, Tolerances};
@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use shatter_core::rng::{RngCore, Streams, uniform01};
 
-/// The name of the random stream of the seed positions (MODEL.md §1.4).
+/// The name of the random stream of the seed positions (docs/model.md §1.4).
 pub const SEED_STREAM: &str = "voronoi-seeds";
 
 /// Rings of lattice cells around a seed clipped before the first security test:
@@ -132,7 +132,7 @@ impl JitteredLattice {
     /// # Model
     /// Seed of cell (i_x, i_y): x = l_p (i_x + ½ + a (u − ½)), y = l_p (i_y + ½ +
     /// a (v − ½)), u, v uniform in [0, 1), drawn u then v, cell by cell in index
-    /// order (MODEL.md §2.1); m. a = 0 puts every seed at its cell centre.
+    /// order (docs/model.md §2.1); m. a = 0 puts every seed at its cell centre.
     pub fn seeds<R: RngCore>(&self, rng: &mut R) -> Vec<DVec2> {
         let (l, a) = (self.cell_size, self.disorder);
         (0..self.len())
@@ -302,7 +302,7 @@ fn cell_radius<T: Copy>(cell: &TaggedPolygon<T>, seed: DVec2) -> f64 {
 /// order), clipped to the sample rectangle, and its shared edges.
 ///
 /// # Model
-/// MODEL.md §2.1 and §2.3: each cell by [`voronoi_cell`], in parallel; an edge
+/// docs/model.md §2.1 and §2.3: each cell by [`voronoi_cell`], in parallel; an edge
 /// between cells i < j is listed when it is longer than `min_edge · l_p`, so
 /// cells that meet only at a point (the four-fold vertices of a = 0) get no beam.
 /// The result does not depend on the number of threads: each cell is computed

@@ -1,5 +1,5 @@
-//! The co-rotational 2D Timoshenko beam (MODEL.md §2.3, Appendix A 2D;
-//! VALIDATION.md "2D geometry and forces"): rigid-body invariance, the resolved
+//! The co-rotational 2D Timoshenko beam (docs/model.md §2.3, Appendix A 2D;
+//! docs/experiments.md, Validation "2D geometry and forces"): rigid-body invariance, the resolved
 //! moment sign, the cantilever of beam theory, the axial stiffness, momentum
 //! balance and consistency with the elastic energy.
 
@@ -10,7 +10,7 @@ use shatter_2d::beam::{
 use shatter_2d::polygon::cross;
 use std::f64::consts::{FRAC_PI_2, PI};
 
-/// PARAMETERS.md 2D defaults: E = 10 GPa, G = E/2, t = l_p = 1 mm.
+/// docs/model.md §2.6 defaults: E = 10 GPa, G = E/2, t = l_p = 1 mm.
 const MATERIAL: BeamMaterial2 = BeamMaterial2 {
     youngs_modulus: 1e10,
     shear_modulus: 5e9,
@@ -85,7 +85,7 @@ fn rigid_translation_gives_no_load() {
 
 #[test]
 fn rigid_rotation_small_and_large_gives_no_load() {
-    // [resolved] MODEL.md §2.3: with the standard Timoshenko sign a rigid rotation
+    // [resolved] docs/model.md §2.3: with the standard Timoshenko sign a rigid rotation
     // produces no moment, for any angle (the frame turns with the chord).
     let (rest, i, j) = typical();
     let pivot = DVec2::new(5.0e-3, -2.0e-3);
@@ -111,7 +111,7 @@ fn rigid_rotation_small_and_large_gives_no_load() {
     }
 }
 
-/// MODEL.md §2.3 as printed, in the rest frame of a beam along +x, for small
+/// docs/model.md §2.3 as printed, in the rest frame of a beam along +x, for small
 /// displacements u and absolute end rotations Θ; `printed_sign` = +1 takes the
 /// thesis' `+ l Θ^j`, −1 the resolved `− l Θ^j`. Returns (F_x^i, F_y^i, M^i).
 fn section_2_3(
@@ -201,7 +201,7 @@ fn small_deformations_follow_the_linear_loads_of_section_2_3() {
 
 #[test]
 fn axial_stiffness_is_e_s_over_l() {
-    // Reference: F = E S Δ/l₀, S = edge length × t (MODEL.md §2.3). Dyadic
+    // Reference: F = E S Δ/l₀, S = edge length × t (docs/model.md §2.3). Dyadic
     // positions make l − l₀ exact; α = E S / l₀ is one rounding from the truth.
     let (l0, delta, w) = (0.5, 2.0f64.powi(-20), 0.25);
     let i = end(0.0, 0.0, 0.0);
@@ -392,7 +392,7 @@ fn loads_are_minus_the_energy_gradient() {
 #[test]
 fn stiffness_constants_of_section_2_3() {
     // a = l/(ES), b = l/(GS), c = l³/(EI), β = 1/(b + c/12), δ = β(b/c + 1/3);
-    // with G = E/2, b = 2a (MODEL.md §2.3).
+    // with G = E/2, b = 2a (docs/model.md §2.3).
     let (l, w) = (1.1e-3, 0.4e-3);
     let s = w * MATERIAL.thickness;
     let i_moment = MATERIAL.thickness * w.powi(3) / 12.0;

@@ -1,4 +1,4 @@
-//! The three-point-bending experiment end to end on small bars (MODEL.md §2.5):
+//! The three-point-bending experiment end to end on small bars (docs/model.md §2.5):
 //! stress-free construction, momentum conservation, the loading curve, and
 //! thread-count determinism of the break events.
 

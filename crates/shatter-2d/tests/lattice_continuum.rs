@@ -1,13 +1,13 @@
-//! The beam-lattice bar against continuum estimates (VALIDATION.md "2D geometry
+//! The beam-lattice bar against continuum estimates (docs/experiments.md, Validation "2D geometry
 //! and forces", last item): effective moduli, longitudinal wave speed and the
 //! initial stiffness of three-point bending. Figures and discussion:
 //! `docs/calibration.md`, "2D beam lattice vs continuum"; reproduce with
 //! `cargo test -p shatter-2d --release --test lattice_continuum -- --nocapture`
 //! (and `-- --ignored --nocapture` for the deep default bar and the 80 × 10 bar).
 //!
-//! Everything runs the engine itself (`Bend`, `Solid::step`, PARAMETERS.md 2D
+//! Everything runs the engine itself (`Bend`, `Solid::step`, docs/model.md §2.6
 //! defaults, unbreakable beams): beams **and** the overlap repulsion of
-//! MODEL.md §2.2, which acts between bonded neighbours too. Voronoi neighbours
+//! docs/model.md §2.2, which acts between bonded neighbours too. Voronoi neighbours
 //! touch exactly at rest, so the overlap adds stiffness only where they are
 //! pressed together: the lattice is **bimodular**, stiffer in compression than
 //! in tension. For a = 0 (squares of side l_p, beams of length l_p and section
@@ -15,10 +15,10 @@
 //!
 //! - tension: E_t = α l_p/(l_p t) = E (one beam per row, ν = 0);
 //! - compression: E_c = E + Y √π/2 (the overlap l_p δ of two squares, force
-//!   Y t l_p δ / L_c with L_c = d = 2 l_p/√π, MODEL.md §2.2);
+//!   Y t l_p δ / L_c with L_c = d = 2 l_p/√π, docs/model.md §2.2);
 //! - shear: G_eff = β/(2t) = 1/(2 (1/G + 1/E)) = E/6 for G = E/2 (the pure-shear
 //!   solution with the polygons turning with the material: transverse force
-//!   β l γ/2 in every beam, MODEL.md §2.3 constants with l = S = l_p).
+//!   β l γ/2 in every beam, docs/model.md §2.3 constants with l = S = l_p).
 //!
 //! At a = 0.8 they are measured. The static tests start from the affine
 //! deformation (so that no loading wave crosses the block), hold the clamped

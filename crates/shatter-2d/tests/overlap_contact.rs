@@ -1,5 +1,5 @@
-//! The overlap of two convex polygons and its contact force (MODEL.md §2.2;
-//! VALIDATION.md "2D geometry and forces"): hand-computed areas and contact
+//! The overlap of two convex polygons and its contact force (docs/model.md §2.2;
+//! docs/experiments.md, Validation "2D geometry and forces"): hand-computed areas and contact
 //! lines, the degenerate cases, and Newton's third law.
 
 use glam::DVec2;
@@ -13,7 +13,7 @@ use shatter_2d::polygon::{ConvexPolygon, Tolerances, cross};
 mod common;
 use common::{geometry, random_polygon};
 
-/// Hand-computed cases are exact to a few ulps; 1e-12 per VALIDATION.md.
+/// Hand-computed cases are exact to a few ulps; 1e-12 per docs/experiments.md, Validation.
 const EXACT: f64 = 1e-12;
 
 fn square(min: (f64, f64), max: (f64, f64)) -> ConvexPolygon {
@@ -237,7 +237,7 @@ fn the_normal_pushes_the_polygons_apart() {
 
 #[test]
 fn force_magnitude_and_characteristic_length() {
-    // [resolved] MODEL.md §2.2: 1/L_c = ½(1/d_i + 1/d_j); F = Y A t / L_c.
+    // [resolved] docs/model.md §2.2: 1/L_c = ½(1/d_i + 1/d_j); F = Y A t / L_c.
     let (d_i, d_j) = (1.0e-3, 3.0e-3);
     let l_c = characteristic_length(d_i, d_j);
     assert!((1.0 / l_c - 0.5 * (1.0 / d_i + 1.0 / d_j)).abs() < 1e-12 / l_c);

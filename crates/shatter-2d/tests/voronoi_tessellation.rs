@@ -1,4 +1,4 @@
-//! The jittered Voronoi tessellation (MODEL.md §2.1; VALIDATION.md "2D geometry
+//! The jittered Voronoi tessellation (docs/model.md §2.1; docs/experiments.md, Validation "2D geometry
 //! and forces"): the square lattice at a = 0, a tiling for any a, consistent
 //! shared edges, agreement with an independent Delaunay triangulation (spade),
 //! and thread-count determinism.
@@ -79,7 +79,7 @@ fn cells_are_convex_and_tile_the_rectangle() {
             assert!(cell.contains(t.seeds[k]), "cell {k} holds its seed");
             total += cell.area();
         }
-        // VALIDATION.md: areas sum to L × L_c within 1e-9 relative.
+        // docs/experiments.md, Validation: areas sum to L × L_c within 1e-9 relative.
         let sample = t.lattice.width() * t.lattice.height();
         assert!(
             (total - sample).abs() <= 1e-9 * sample,
@@ -261,7 +261,7 @@ fn neighbours_and_areas_match_the_delaunay_dual() {
         }
         assert!(!oracle.interior_areas.is_empty());
         for (&k, &area) in &oracle.interior_areas {
-            // Reference: reference/crates-and-style.md §1.2, the same areas to 1e-12.
+            // Reference: an independent Delaunay triangulation (spade), the same areas to 1e-12.
             let ours = t.cells[k].area();
             assert!(
                 (ours - area).abs() <= 1e-12 * area,

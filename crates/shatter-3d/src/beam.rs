@@ -1,4 +1,4 @@
-//! The co-rotational 3D beam between two bonded spheres (MODEL.md §3.3 and
+//! The co-rotational 3D beam between two bonded spheres (docs/model.md §3.3 and
 //! Appendix A).
 //!
 //! A beam stores its rest state in the body frames of its two particles, so a
@@ -25,7 +25,7 @@ impl BendingCoefficients {
         k2: 2.0,
         k3: 6.0,
     };
-    /// The half-stiffness variant of PARAMETERS.md (2, 1, 3).
+    /// The half-stiffness variant (2, 1, 3), the default (docs/model.md §3.3, §6 item 5).
     pub const HALF_STIFFNESS: BendingCoefficients = BendingCoefficients {
         k1: 2.0,
         k2: 1.0,
@@ -33,7 +33,7 @@ impl BendingCoefficients {
     };
 
     /// Timoshenko beam: (4 + Φ, 2 − Φ, 6)/(1 + Φ), Φ = 12 E I / (κ G A l²)
-    /// (Przemieniecki 1968, eq. 5.117; MODEL.md Appendix A).
+    /// (Przemieniecki 1968, eq. 5.117; docs/model.md Appendix A).
     pub fn timoshenko(phi: f64) -> BendingCoefficients {
         BendingCoefficients {
             k1: (4.0 + phi) / (1.0 + phi),
@@ -57,7 +57,7 @@ pub struct BeamStiffness {
 
 impl BeamStiffness {
     /// Circular section of diameter d: A = πd²/4, I = πd⁴/64, J = πd⁴/32
-    /// (PARAMETERS.md, beam diameter).
+    /// (docs/model.md §3.3).
     pub fn circular(
         youngs_modulus: f64,
         shear_modulus: f64,
@@ -109,7 +109,7 @@ pub struct BeamRest {
 
 impl BeamRest {
     /// The rest state of a beam created now, so that the current state is
-    /// stress-free (MODEL.md §3.3: rest state = construction state).
+    /// stress-free (docs/model.md §3.3: rest state = construction state).
     pub fn from_current(x_i: DVec3, x_j: DVec3, q_i: DQuat, q_j: DQuat) -> BeamRest {
         let d = x_j - x_i;
         let length = d.length();
@@ -205,7 +205,7 @@ fn carry(v: DVec3, from: DVec3, to: DVec3) -> DVec3 {
     v * cos + c.cross(v) + c * (c.dot(v) / (1.0 + cos))
 }
 
-/// Loads of the co-rotational beam (MODEL.md Appendix A).
+/// Loads of the co-rotational beam (docs/model.md Appendix A).
 ///
 /// # Model
 /// l = |x_j − x_i|, n = (x_j − x_i)/l, ε = (l − l₀)/l₀; current end directions

@@ -1,15 +1,15 @@
 //! The beam network of the 3D model: edges of the Delaunay tetrahedralisation
-//! of the particle centres, filtered by length (MODEL.md §3.3).
+//! of the particle centres, filtered by length (docs/model.md §3.3).
 //!
 //! # Model
 //! The tetrahedralisation comes from `simple_delaunay_lib` 0.2 (Hilbert-ordered
 //! Bowyer–Watson insertion with the adaptive exact predicates of the `robust`
-//! crate; reference/crates-and-style.md §1.4). Tetrahedra with a vertex at
+//! crate; docs/architecture.md, "Dependencies"). Tetrahedra with a vertex at
 //! infinity (the outside of the convex hull) are dropped; every hull edge also
 //! belongs to a finite tetrahedron, so no edge is lost. A Delaunay edge i–j
 //! becomes a beam when |x_i − x_j| ≤ ratio · (r_i + r_j): the full
 //! tetrahedralisation also joins spheres across gaps, and along the long sliver
-//! edges of the sample's surface; the filter drops those (PARAMETERS.md,
+//! edges of the sample's surface; the filter drops those (docs/model.md §3.3 and §6, item 4;
 //! "bonds").
 //!
 //! Measured on the φ = 0.6 packing of R = 8.12 mm (22114 particles, seed 1,
@@ -96,7 +96,7 @@ pub fn tetrahedra_edges(tetrahedra: &[[u32; 4]]) -> Vec<(u32, u32)> {
         .collect()
 }
 
-/// The beams of MODEL.md §3.3: the Delaunay edges i–j of the centres with
+/// The beams of docs/model.md §3.3: the Delaunay edges i–j of the centres with
 /// |x_i − x_j| ≤ `bond_length_ratio` · (r_i + r_j); unique, i < j, sorted.
 pub fn bond_pairs(packing: &Packing, bond_length_ratio: f64) -> Vec<(u32, u32)> {
     let (x, r) = (&packing.positions, &packing.radii);

@@ -1,5 +1,5 @@
 //! Calibration of the 3D material against the source's macroscopic figures
-//! (PARAMETERS.md, "Calibration targets"): uniaxial tension of a bar cut from
+//! (docs/model.md §3.6; the measurements in docs/experiments.md part E): uniaxial tension of a bar cut from
 //! the same packing as the sphere, the longitudinal wave speed in that bar, and
 //! the contact time of the sphere on the plate.
 //!
@@ -35,7 +35,7 @@ pub struct Bar {
 }
 
 impl Bar {
-    /// The source's tension bar, 16 × 8 × 8 mm (PARAMETERS.md).
+    /// The source's tension bar, 16 × 8 × 8 mm (docs/model.md §3.6).
     pub const SOURCE: Bar = Bar {
         length: 16e-3,
         width: 8e-3,
@@ -77,7 +77,7 @@ pub enum CalibrationError {
 /// The particles of `packing` whose centres lie in `bar`, in packing order.
 ///
 /// # Model
-/// The same rule as the spherical sample (MODEL.md §3.1): a particle belongs
+/// The same rule as the spherical sample (docs/model.md §3.1): a particle belongs
 /// to the sample when its centre is inside the shape, so the number density is
 /// the bulk one and the nominal volume is the box's.
 pub fn cut_box(packing: &Packing, bar: &Bar) -> Packing {
@@ -217,7 +217,7 @@ pub struct TensionSample {
     pub lateral_strain: f64,
     /// Broken beams so far.
     pub broken: usize,
-    /// Of those, the breaks the strain term dominated (MODEL.md §1.2).
+    /// Of those, the breaks the strain term dominated (docs/model.md §1.2).
     pub broken_by_stretch: usize,
 }
 
@@ -703,7 +703,7 @@ pub fn pulse_duration(samples: &[ContactSample], fraction: f64) -> Option<f64> {
     Some(end.time - samples[start].time)
 }
 
-/// Contact time of the impact experiment (MODEL.md §3.4): the duration of the
+/// Contact time of the impact experiment (docs/model.md §3.4): the duration of the
 /// plate force pulse.
 ///
 /// # Model

@@ -1,4 +1,4 @@
-//! The configuration of the impact experiment (MODEL.md §3, PARAMETERS.md).
+//! The configuration of the impact experiment (docs/model.md §3, parameters in §3.5).
 //!
 //! The embedded, commented TOML file `impact_default.toml` is the single source
 //! of the defaults: [`ImpactConfig::default`] parses it, and `shatter config
@@ -35,7 +35,7 @@ pub struct SampleConfig {
     pub cache_packings: bool,
 }
 
-/// The beam law (MODEL.md Appendix A, PARAMETERS.md).
+/// The beam law (docs/model.md §3.3 and Appendix A).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BeamModel {
@@ -60,7 +60,7 @@ pub struct MaterialConfig {
     pub tangential_damping: f64,
 }
 
-/// Which breaking rule (MODEL.md §1.2 and §4).
+/// Which breaking rule (docs/model.md §1.2 and §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RuleName {
@@ -68,7 +68,7 @@ pub enum RuleName {
     Plastic,
 }
 
-/// How each beam's thresholds are set (MODEL.md §1.2).
+/// How each beam's thresholds are set (docs/model.md §1.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ThresholdKind {
@@ -133,7 +133,7 @@ impl Default for ImpactConfig {
 }
 
 impl ImpactConfig {
-    /// Estimate of the angular frequency of the fastest mode (MODEL.md App. C):
+    /// Estimate of the angular frequency of the fastest mode (docs/model.md App. C):
     /// ω_max ≈ √(z k / m) over the axial beam stiffness k = E_b A / l_min, the
     /// rotational analogues 4 E_b I / l_min (bending) and G_b J / l_min (torsion)
     /// over the moment of inertia I_p = (2/5) m r², and the Hertz stiffness

@@ -1,5 +1,5 @@
 //! Hertz contacts between unbonded spheres and between a sphere and the plate
-//! (MODEL.md §3.2).
+//! (docs/model.md §3.2).
 //!
 //! Sign convention: every function returns the loads **on particle i** (the
 //! first argument); particle j receives the opposite force and its own torque.
@@ -10,7 +10,7 @@ use glam::DVec3;
 ///
 /// # Model
 /// 1/E* = (1 − ν_i²)/E_i + (1 − ν_j²)/E_j  (Pa). Johnson, *Contact Mechanics*
-/// (1985), eq. 4.22; MODEL.md §3.2.
+/// (1985), eq. 4.22; docs/model.md §3.2.
 #[inline]
 pub fn effective_modulus(e_i: f64, nu_i: f64, e_j: f64, nu_j: f64) -> f64 {
     1.0 / ((1.0 - nu_i * nu_i) / e_i + (1.0 - nu_j * nu_j) / e_j)
@@ -25,7 +25,7 @@ pub fn effective_radius(r_i: f64, r_j: f64) -> f64 {
 /// Magnitude of the elastic Hertz force for an overlap ξ > 0 (N).
 ///
 /// # Model
-/// F = (4/3) E* √R* ξ^(3/2). Johnson (1985) eq. 4.23; MODEL.md §3.2.
+/// F = (4/3) E* √R* ξ^(3/2). Johnson (1985) eq. 4.23; docs/model.md §3.2.
 #[inline]
 pub fn hertz_force(overlap: f64, e_star: f64, r_star: f64) -> f64 {
     if overlap <= 0.0 {
@@ -89,7 +89,7 @@ pub struct SphereState {
 /// - elastic: F_r = (4/3) E* √R* ξ^(3/2) n;
 /// - normal damping: F_d = −γ_n m* (v_ij·n) n, m* = m_i m_j/(m_i + m_j);
 /// - friction: F_s = −min(γ_t m* |v_s|, μ |F_N|) v̂_s with F_N = F_r + F_d along n
-///   (the Coulomb cap is μ times the normal force, **\[resolved\]** in MODEL.md §3.2) and
+///   (the Coulomb cap is μ times the normal force, **\[resolved\]** in docs/model.md §3.2) and
 ///   v_s = v_ij − (v_ij·n) n − (R_i ω_i + R_j ω_j) × n, the slip of the surfaces
 ///   at the contact point;
 /// - F_s acts at the contact point: torque on i = (−R_i n) × F_s, on j = (R_j n) × (−F_s).
@@ -147,7 +147,7 @@ pub fn sphere_sphere(
 ///
 /// # Model
 /// ξ = R_i − (x_i − p)·n̂; the same law as [`sphere_sphere`] with R* = R_i and
-/// m* = m_i, and the plate at rest (MODEL.md §3.2). The torque on the plate is
+/// m* = m_i, and the plate at rest (docs/model.md §3.2). The torque on the plate is
 /// not needed and is returned as zero in `torque_j`.
 #[inline]
 pub fn sphere_plate(

@@ -1,5 +1,5 @@
 //! Fragments: connected components of particles under the intact beams
-//! (MODEL.md §1.3), with their mass, centre of mass, velocity and principal
+//! (docs/model.md §1.3), with their mass, centre of mass, velocity and principal
 //! moments of inertia.
 
 use glam::DVec3;
@@ -35,7 +35,7 @@ pub struct FragmentInput<'a> {
 /// ties broken by the lowest particle index) and the fragments themselves.
 ///
 /// # Model
-/// Union–find over the intact bonds (MODEL.md §1.3); M = Σ m_i,
+/// Union–find over the intact bonds (docs/model.md §1.3); M = Σ m_i,
 /// x_cm = Σ m_i x_i / M, v_cm = Σ m_i v_i / M, and the inertia tensor about
 /// x_cm, Σ [I_i 𝟙 + m_i (|r|² 𝟙 − r rᵀ)], diagonalised.
 pub fn fragments(

@@ -1,4 +1,4 @@
-//! The impact experiment (MODEL.md §3.4): the sample, internally at rest, moves
+//! The impact experiment (docs/model.md §3.4): the sample, internally at rest, moves
 //! with speed v₀ towards a fixed plate whose surface touches it at t = 0.
 
 use glam::DVec3;
@@ -330,7 +330,7 @@ impl Impact {
         }
     }
 
-    /// Whether the run is over, and why (MODEL.md §3.4).
+    /// Whether the run is over, and why (docs/model.md §3.4).
     pub fn stop_reason(&self) -> Option<StopReason> {
         let r = &self.config.run;
         let s = &self.solid;

@@ -1,4 +1,4 @@
-//! The 3D bonded-sphere model (MODEL.md §3, Carmona–Wittel–Kun–Herrmann type)
+//! The 3D bonded-sphere model (docs/model.md §3, Carmona–Wittel–Kun–Herrmann type)
 //! and the impact experiment.
 
 pub mod beam;

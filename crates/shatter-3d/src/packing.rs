@@ -1,5 +1,5 @@
 //! The sample of the 3D model: a dense random packing of the 1:1 bimodal sphere
-//! mixture, cut to a sphere (MODEL.md §3.1, PARAMETERS.md "3D sphere model").
+//! mixture, cut to a sphere (docs/model.md §3.1, parameters in §3.5).
 //!
 //! # Model
 //! Soft-sphere inflation and energy minimisation (O'Hern, Silbert, Liu & Nagel,
@@ -72,7 +72,7 @@ pub struct PackingParams {
 }
 
 impl PackingParams {
-    /// The source's material (PARAMETERS.md): diameters 0.5 mm and 0.475 mm,
+    /// The source's material (docs/model.md §3.5): diameters 0.5 mm and 0.475 mm,
     /// φ = 0.6, lengths in metres.
     pub fn standard(sample_radius: f64, seed: u64) -> Self {
         PackingParams {
@@ -198,7 +198,7 @@ fn sphere_intersection_volume(a: f64, b: f64, c: f64) -> f64 {
     }
 }
 
-/// The sample of MODEL.md §3.1: a dense random packing of the bimodal mixture
+/// The sample of docs/model.md §3.1: a dense random packing of the bimodal mixture
 /// cut to a sphere of radius `p.sample_radius` about the origin. Deterministic
 /// in `p` (serial, fixed order; the `packing` stream of `p.seed`).
 ///

@@ -1,4 +1,4 @@
-//! The bonded-sphere solid and its time step (MODEL.md §3): particles as
+//! The bonded-sphere solid and its time step (docs/model.md §3): particles as
 //! structure-of-arrays state, beams as index pairs with their rest state, the
 //! contact neighbour list, and the plate.
 //!
@@ -6,7 +6,7 @@
 //! and breaking → contact loads → gather per particle (+ plate) → correct. Loads
 //! are computed in parallel into per-interaction buffers and gathered per
 //! particle in a fixed order, so results are bit-identical for any number of
-//! threads (ARCHITECTURE.md, hot loop rules).
+//! threads (docs/architecture.md, "Hot loop rules").
 
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
@@ -36,7 +36,7 @@ pub struct Particles {
     /// Positions and velocities.
     pub translation: Dof<DVec3>,
     /// Lab-frame angular displacement within the step and angular velocity ω
-    /// (MODEL.md Appendix B); the displacement is folded into `orientation`
+    /// (docs/model.md Appendix B); the displacement is folded into `orientation`
     /// after every step.
     pub rotation: Dof<DVec3>,
     /// Orientation of each particle's body frame.
@@ -357,7 +357,7 @@ impl Solid {
     }
 
     /// Adds an undeformed beam between two particles in their current state
-    /// (healing, MODEL.md §4). Its rest state is the current state.
+    /// (healing, docs/model.md §4). Its rest state is the current state.
     pub fn add_beam(&mut self, b: NewBeam) {
         self.push_beam(b);
         self.rebuild_beam_adjacency();
@@ -614,7 +614,7 @@ impl Solid {
             .zip(c.beam.par_iter())
             .with_min_len(MIN_PAR_LEN)
             .for_each(|((loads, &(a, b)), &beam)| {
-                // A bonded pair is held by its beam alone (PARAMETERS.md).
+                // A bonded pair is held by its beam alone (docs/model.md §3.2.1).
                 if beam != NO_BEAM && intact[beam as usize] {
                     *loads = ContactLoads::default();
                     return;

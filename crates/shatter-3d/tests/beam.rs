@@ -1,5 +1,5 @@
 //! The 3D beam against beam theory and the invariances it must have
-//! (VALIDATION.md, 3D geometry and forces: 3D beam).
+//! (docs/experiments.md, Validation, 3D geometry and forces: 3D beam).
 
 use glam::{DQuat, DVec3};
 use shatter_3d::beam::{BeamRest, BeamStiffness, BendingCoefficients, beam_loads};
@@ -68,7 +68,7 @@ fn rigid_motions_give_no_load() {
             r * q_i,
             r * q_j,
         );
-        // Rigid-body invariance (MODEL.md Appendix A): ε = θ = φ = 0 up to round-off.
+        // Rigid-body invariance (docs/model.md Appendix A): ε = θ = φ = 0 up to round-off.
         assert!(
             loads.force_j.length() < 1e-12 * f_scale,
             "{angle}: {:?}",
@@ -142,7 +142,7 @@ fn axial_stiffness_is_ea_over_l() {
         DQuat::IDENTITY,
         DQuat::IDENTITY,
     );
-    // Hooke: F = E A δ / l₀ (MODEL.md §3.3).
+    // Hooke: F = E A δ / l₀ (docs/model.md §3.3).
     assert!(rel(-loads.force_j.x, E * area * delta / L) < 1e-6);
     assert!(loads.moment_i.length() == 0.0 && loads.moment_j.length() == 0.0);
 }

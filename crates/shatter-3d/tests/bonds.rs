@@ -1,4 +1,4 @@
-//! The beam network (VALIDATION.md "3D geometry": Delaunay bonds).
+//! The beam network (docs/experiments.md, Validation "3D geometry": Delaunay bonds).
 
 use glam::{DMat3, DVec3};
 use shatter_3d::bonds::{
@@ -8,7 +8,7 @@ use shatter_3d::packing::{Packing, PackingParams, bimodal_sphere_packing};
 use std::collections::{BTreeSet, HashMap};
 use std::time::Instant;
 
-/// The source's 22013-particle sample has 135948 beams (PARAMETERS.md).
+/// The source's 22013-particle sample has 135948 beams (docs/model.md §3.3).
 const SOURCE_COORDINATION: f64 = 2.0 * 135948.0 / 22013.0;
 
 /// A small standard packing (R = 2 mm, ~330 particles).

@@ -1,4 +1,4 @@
-//! Breaking in the full time step (VALIDATION.md, Breaking and fragments): a
+//! Breaking in the full time step (docs/experiments.md, Validation, Breaking and fragments): a
 //! single beam breaks in the step in which its loading reaches the rule's curve.
 
 use glam::DVec3;
@@ -78,7 +78,7 @@ fn pure_stretch_breaks_when_the_strain_reaches_the_threshold() {
     let v = DVec3::new(30.0, 0.0, 0.0);
     let (e, strain_before, _) =
         run_to_break(pair(BreakRule::Brittle, eps_th, 1.0, [-v, v], DVec3::ZERO));
-    // MODEL.md §1.2: (ε/ε_th)² ≥ 1 in pure stretch, reached in this step and not before.
+    // docs/model.md §1.2: (ε/ε_th)² ≥ 1 in pure stretch, reached in this step and not before.
     assert!(
         e.strain >= eps_th && strain_before < eps_th,
         "{} / {strain_before}",
@@ -87,7 +87,7 @@ fn pure_stretch_breaks_when_the_strain_reaches_the_threshold() {
     assert!(e.strain - eps_th < 2e-5, "overshoot {}", e.strain - eps_th);
     assert_eq!(e.mode, BreakMode::Stretch);
     assert!(e.theta_i < 1e-9 && e.theta_j < 1e-9);
-    // The energy released is the axial energy ½ E A l₀ ε² (MODEL.md §1.2 event fields).
+    // The energy released is the axial energy ½ E A l₀ ε² (docs/model.md §1.2 event fields).
     let area = std::f64::consts::PI * (0.5e-3f64).powi(2) / 4.0;
     let expected = 0.5 * 6e9 * area * L0 * e.strain * e.strain;
     assert!((e.energy / expected - 1.0).abs() < 1e-6);
@@ -123,7 +123,7 @@ fn mixed_loading_breaks_on_the_rules_curve() {
     let w = DVec3::new(0.0, 0.0, 8e4);
     let (e, _, _) = run_to_break(pair(BreakRule::Brittle, eps_th, theta_th, [-v, v], w));
     let theta = e.theta_i.max(e.theta_j);
-    // Neither term alone reaches 1, their sum does (MODEL.md §1.2).
+    // Neither term alone reaches 1, their sum does (docs/model.md §1.2).
     let index = (e.strain / eps_th).powi(2) + theta / theta_th;
     assert!(
         e.strain < eps_th && theta < theta_th,
@@ -140,7 +140,7 @@ fn compressed_beam_breaks_in_shear_only_under_the_plastic_rule() {
     let v = DVec3::new(-5.0, 0.0, 0.0);
     let w = DVec3::new(0.0, 0.0, 1.5e5);
     let make = |rule| pair(rule, 0.01, theta_th, [-v, v], w);
-    // Brittle: a compressed beam never breaks (MODEL.md §1.2), whatever its bending.
+    // Brittle: a compressed beam never breaks (docs/model.md §1.2), whatever its bending.
     let mut brittle = make(BreakRule::Brittle);
     let mut max_theta: f64 = 0.0;
     for _ in 0..1500 {

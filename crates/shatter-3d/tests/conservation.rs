@@ -1,4 +1,4 @@
-//! Conservation in an undamped bonded cluster (VALIDATION.md, 3D geometry and
+//! Conservation in an undamped bonded cluster (docs/experiments.md, Validation, 3D geometry and
 //! forces: Conservation).
 
 use glam::DVec3;
@@ -103,10 +103,10 @@ fn linear_and_angular_momentum_are_conserved() {
         s.step();
     }
     // Forces are gathered from per-interaction loads with F_i = −F_j exactly, so
-    // the momentum changes only by round-off (VALIDATION.md: 1e−12 relative).
+    // the momentum changes only by round-off (docs/experiments.md, Validation: 1e−12 relative).
     let dp = (s.momentum() - p0).length() / scale_p;
     assert!(dp < 1e-12, "relative momentum change {dp:e}");
-    // Beam moments balance the shear forces (MODEL.md Appendix A); the
+    // Beam moments balance the shear forces (docs/model.md Appendix A); the
     // integrator is exact for no quantity quadratic in time, so this is looser.
     let scale_l = l0.length().max(scale_p * 1.5e-3);
     let dl = (s.angular_momentum() - l0).length() / scale_l;

@@ -1,4 +1,4 @@
-//! Fragments from constructed bond graphs (VALIDATION.md, Breaking and fragments).
+//! Fragments from constructed bond graphs (docs/experiments.md, Validation, Breaking and fragments).
 
 use glam::DVec3;
 use shatter_3d::fragments::{FragmentInput, fragments, symmetric_eigenvalues};

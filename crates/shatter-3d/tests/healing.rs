@@ -1,5 +1,5 @@
-//! A beam added during a run (healing, MODEL.md §4) is stress-free when created
-//! (VALIDATION.md, Breaking and fragments: "a healed beam is stress-free when
+//! A beam added during a run (healing, docs/model.md §4) is stress-free when created
+//! (docs/experiments.md, Validation, Breaking and fragments: "a healed beam is stress-free when
 //! created").
 
 use glam::{DQuat, DVec3};
@@ -64,7 +64,7 @@ fn a_beam_added_in_a_deformed_state_carries_no_load() {
     s.add_beam(beam([1, 2]));
     assert_eq!(s.beams.len(), 2);
     // The new beam's loads in the state it was created in (rest state =
-    // creation state, MODEL.md §4): zero to round-off.
+    // creation state, docs/model.md §4): zero to round-off.
     let p = &s.particles;
     let loads = beam_loads(
         &s.beams.rest[1],

@@ -1,5 +1,5 @@
 //! Hertz contacts in the full time step against the analytic impact solution
-//! (VALIDATION.md, 3D geometry and forces: Hertz).
+//! (docs/experiments.md, Validation, 3D geometry and forces: Hertz).
 
 use glam::DVec3;
 use shatter_3d::contact::{ContactLaw, effective_modulus, hertz_contact_time, hertz_max_overlap};

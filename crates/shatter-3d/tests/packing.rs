@@ -1,4 +1,4 @@
-//! The sample packing (VALIDATION.md "3D geometry": Packing) and its cache.
+//! The sample packing (docs/experiments.md, Validation "3D geometry": Packing) and its cache.
 
 use glam::DVec3;
 use shatter_3d::bonds::bond_pairs;
@@ -7,7 +7,7 @@ use shatter_3d::packing::{Packing, PackingParams, bimodal_sphere_packing};
 use std::sync::OnceLock;
 use std::time::Instant;
 
-/// The source's samples (MODEL.md §3.1): radius in metres, particle count.
+/// The source's samples (docs/model.md §3.1): radius in metres, particle count.
 const SOURCE_SAMPLES: [(f64, usize); 4] = [
     (3.5e-3, 1763),
     (5.63e-3, 7337),
@@ -44,7 +44,7 @@ fn counts_match_the_source_within_five_percent() {
             radius * 1e3,
             100.0 * deviation
         );
-        // VALIDATION.md: within 5 % of the counts in MODEL.md §3.1.
+        // docs/experiments.md, Validation: within 5 % of the counts in docs/model.md §3.1.
         assert!(
             deviation.abs() < 0.05,
             "R = {radius}: {n} vs {source_count}"
@@ -61,7 +61,7 @@ fn packing_fraction_in_the_inner_sphere_is_the_target() {
         let inner = radius - 0.5e-3;
         let phi = packing.packing_fraction_in(inner);
         println!("R = {:.2} mm: φ in r < R − d = {phi:.4}", radius * 1e3);
-        // MODEL.md §3.1: dense, φ ≥ 0.6 (target 0.6; the dilation to zero overlap
+        // docs/model.md §3.1: dense, φ ≥ 0.6 (target 0.6; the dilation to zero overlap
         // costs < 3e-5, sampling over ~700–14000 spheres ±0.01).
         assert!((phi - 0.6).abs() < 0.01, "φ = {phi}");
     }
@@ -72,7 +72,7 @@ fn no_overlap_above_tolerance() {
     for (k, &(radius, _)) in SOURCE_SAMPLES.iter().enumerate() {
         let worst = standard(k).max_overlap_ratio();
         println!("R = {:.2} mm: max overlap ratio {worst:.3e}", radius * 1e3);
-        // MODEL.md §3.1: no overlaps larger than a small tolerance (1e-3 of r_i + r_j).
+        // docs/model.md §3.1: no overlaps larger than a small tolerance (1e-3 of r_i + r_j).
         assert!(worst <= 1e-3, "max overlap {worst}");
     }
 }
@@ -83,7 +83,7 @@ fn the_two_species_are_in_equal_numbers() {
         let packing = standard(k);
         let large = packing.radii.iter().filter(|&&r| r == 0.25e-3).count();
         let small = packing.radii.iter().filter(|&&r| r == 0.2375e-3).count();
-        // PARAMETERS.md: diameters 0.5 and 0.475 mm, 1:1, i.e. equal numbers ±1.
+        // docs/model.md §3.5: diameters 0.5 and 0.475 mm, 1:1, i.e. equal numbers ±1.
         assert_eq!(large + small, packing.len(), "only the two radii occur");
         assert!(large.abs_diff(small) <= 1, "{large} large vs {small} small");
     }

@@ -1,4 +1,4 @@
-//! EXPERIMENTS.md part A, three-point bending of the 2D model, from `shatter
+//! docs/experiments.md part A, three-point bending of the 2D model, from `shatter
 //! bend` run directories ([`crate::bend_input`]), grouped by (limit, m):
 //!
 //! | item | function | tables |
@@ -17,7 +17,7 @@
 //! between seeds, so seconds would smear the smallest bins). Every fit is
 //! reported parameter by parameter in [`FitRow`]s with its uncertainty.
 //!
-//! Conventions chosen here (EXPERIMENTS.md leaves them open):
+//! Conventions chosen here, where the source leaves them open (docs/experiments.md part A):
 //! - **A1** mean curves: each run's F/F_max is interpolated linearly on a
 //!   common grid of t/t_peak and averaged over the runs that reach that point.
 //! - **A3** distributions: sizes Δ and durations of the *kept* bursts; durations
@@ -77,7 +77,7 @@ use crate::points::{MeanSe, same_value};
 pub struct BendOptions {
     /// t_corr in time steps; `None`: each run's own (summary `t_corr`/`dt`).
     pub t_corr_steps: Option<f64>,
-    /// Spatial filter of bursts: largest h/Δ kept, in l_p (EXPERIMENTS.md: 2).
+    /// Spatial filter of bursts: largest h/Δ kept, in l_p (docs/experiments.md A3: 2).
     pub max_spread_per_break: f64,
     /// Waiting times before or after the spatial filter.
     pub waiting: WaitingTimes,

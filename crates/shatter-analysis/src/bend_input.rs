@@ -1,5 +1,5 @@
-//! Readers of `shatter bend` run directories (MODEL.md §2.5) into plain structs
-//! for the measurements of EXPERIMENTS.md part A ([`crate::bend`]).
+//! Readers of `shatter bend` run directories (docs/model.md §2.5) into plain structs
+//! for the measurements of docs/experiments.md part A ([`crate::bend`]).
 //!
 //! A run directory holds `summary.json`, `config.toml` (the resolved config),
 //! `timeseries.csv` (F(t)), `breaks.csv` (one row per break, in time order),

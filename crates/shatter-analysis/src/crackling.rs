@@ -1,5 +1,5 @@
 //! The event-sequence algorithms of the three-point-bending experiment
-//! (EXPERIMENTS.md A3–A6), as pure functions of the break events and the
+//! (docs/experiments.md A3–A6), as pure functions of the break events and the
 //! ordered weak interface: bursts with their spatial filter and waiting times,
 //! the crack tip and the fracture process zone (FPZ), the classification of each
 //! break as a crack-tip jump, a nucleation or a break inside the FPZ, and the
@@ -82,7 +82,7 @@ impl WaitingTimes {
 pub struct BurstOptions {
     /// t_corr in time steps: breaks whose steps differ by less join a burst.
     pub t_corr_steps: f64,
-    /// Largest h/Δ of a kept burst (m); EXPERIMENTS.md A3: 2 l_p.
+    /// Largest h/Δ of a kept burst (m); docs/experiments.md A3: 2 l_p.
     pub max_spread_per_break: f64,
     /// Waiting times before or after the filter.
     pub waiting: WaitingTimes,

@@ -1,4 +1,4 @@
-//! EXPERIMENTS.md B5: the damage rate dD/dt(t) at several v₀ below and above v_c,
+//! docs/experiments.md B5: the damage rate dD/dt(t) at several v₀ below and above v_c,
 //! its collapse dD/dt = v^ξ Ψ(t v^η) (v = v₀ below v_c, v = v₀ − v_c above), and
 //! the characteristic time t_c ∝ v^(−η).
 //!

@@ -1,4 +1,4 @@
-//! EXPERIMENTS.md B7: the elastic (Hertz) regime. For runs in which nothing
+//! docs/experiments.md B7: the elastic (Hertz) regime. For runs in which nothing
 //! broke, the maximum compression h (`max_compression`) and the contact time τ
 //! (`last_contact_time`) versus v₀, against the Hertz impact of a homogeneous
 //! elastic sphere on an elastic half-space.

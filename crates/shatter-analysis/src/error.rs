@@ -37,7 +37,7 @@ pub enum AnalysisError {
     /// unbroken run, B3 with fewer than three radii).
     #[error("{measurement}: {reason}")]
     NoData {
-        /// The measurement, with its EXPERIMENTS.md item (e.g. "B7 elastic").
+        /// The measurement, with its docs/experiments.md item (e.g. "B7 elastic").
         measurement: &'static str,
         /// What is missing.
         reason: String,

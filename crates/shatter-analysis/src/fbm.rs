@@ -1,4 +1,4 @@
-//! EXPERIMENTS.md part D, the fiber bundle reference (MODEL.md §5), from the run
+//! docs/experiments.md part D, the fiber bundle reference (docs/model.md §5), from the run
 //! directories of `shatter fbm`:
 //!
 //! - **D1** ([`fbm_avalanches`]): the avalanche-size distribution P(Δ) of
@@ -9,7 +9,7 @@
 //!   J. Appl. Mech. 59, 909 (1992)); P(Δ) ∝ Δ^(−3/2) for avalanches triggered
 //!   close to the peak load σ_c (Pradhan, Hansen & Hemmer, PRL 95, 125501 (2005)).
 //! - **D2** ([`fbm_damage`]): the damage D at the peak of σ(ε) of strain-controlled
-//!   Weibull runs against the mean-field D = 1 − e^(−1/m) (MODEL.md §5).
+//!   Weibull runs against the mean-field D = 1 − e^(−1/m) (docs/model.md §5).
 //!
 //! **Near failure** means: avalanches triggered at a load σ ≥ f σ_c, σ_c the
 //! largest load of the run, with f = [`AvalancheOptions::near_failure`] (0.999 by
@@ -636,7 +636,7 @@ pub fn plot_fbm_avalanches(analysis: &AvalancheAnalysis, near_failure: f64) -> F
 // ---------------------------------------------------------------- D2
 
 /// Mean-field damage at the peak of σ(ε) for Weibull thresholds of shape m:
-/// D = P(ε_c) = 1 − e^(−1/m), since ε_c = λ m^(−1/m) (MODEL.md §5).
+/// D = P(ε_c) = 1 − e^(−1/m), since ε_c = λ m^(−1/m) (docs/model.md §5).
 #[inline]
 pub fn weibull_damage_at_peak(shape: f64) -> f64 {
     -(-1.0 / shape).exp_m1()

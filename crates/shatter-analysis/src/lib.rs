@@ -1,4 +1,4 @@
-//! The measurements of EXPERIMENTS.md parts A (three-point bending), B (impact
+//! The measurements of docs/experiments.md parts A (three-point bending), B (impact
 //! fragmentation) and D (fiber bundles) from run directories and campaigns:
 //! plain structs read from the files ([`input`], [`bend_input`]), one pure
 //! function per measurement returning table rows, and plots over those rows

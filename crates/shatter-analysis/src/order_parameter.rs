@@ -1,4 +1,4 @@
-//! EXPERIMENTS.md B1: the order parameter ⟨M_max/M_tot⟩ and the second largest
+//! docs/experiments.md B1: the order parameter ⟨M_max/M_tot⟩ and the second largest
 //! fragment ⟨M_2nd/M_tot⟩ versus v₀, for each sample radius R.
 
 use serde::Serialize;

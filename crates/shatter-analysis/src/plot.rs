@@ -1,4 +1,4 @@
-//! Thin plots over the tables (crates-and-style.md §1.14): a figure is one or
+//! Thin plots over the tables (docs/architecture.md, "Dependencies"): a figure is one or
 //! more panels side by side, each with x/y axes (linear or logarithmic) and
 //! series of points (with error bars) or lines, written as PNG and SVG.
 //!

@@ -1,6 +1,6 @@
 //! Grouping runs into points (R, v₀) and averaging over seeds.
 //!
-//! Every table of EXPERIMENTS.md part B has one row per point: the runs with the
+//! Every table of docs/experiments.md part B has one row per point: the runs with the
 //! same sample radius R and impact velocity v₀, whatever their seed or campaign.
 //! Averages come with the standard error over those runs, s/√n with s the sample
 //! standard deviation (NaN for a single run).

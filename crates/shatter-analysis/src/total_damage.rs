@@ -1,4 +1,4 @@
-//! EXPERIMENTS.md B6: the total (final) damage D_tot(v₀), with power laws
+//! docs/experiments.md B6: the total (final) damage D_tot(v₀), with power laws
 //! D_tot = a v₀^α below v_c and D_tot = b (v₀ − v_c)^α' above, fitted per
 //! radius in log space with uncertainties, to compare with α = ξ − η of B5.
 

@@ -1,4 +1,4 @@
-//! EXPERIMENTS.md D1 and D2 on synthetic `shatter fbm` run directories with
+//! docs/experiments.md D1 and D2 on synthetic `shatter fbm` run directories with
 //! known answers: avalanche sizes drawn from exact discrete power laws, σ(ε)
 //! tables from the exact Weibull bundle.
 

@@ -1,4 +1,4 @@
-//! The beam breaking rules (MODEL.md §1.2 brittle, §4 plastic) and the beam
+//! The beam breaking rules (docs/model.md §1.2 brittle, §4 plastic) and the beam
 //! thresholds, fixed or Weibull-distributed.
 //!
 //! Pure functions of the beam's strain and end rotations, shared by the 2D and 3D
@@ -12,10 +12,10 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BreakRule {
-    /// (ε/ε_th)² + Θ/Θ_th ≥ 1, only for a stretched beam (MODEL.md §1.2).
+    /// (ε/ε_th)² + Θ/Θ_th ≥ 1, only for a stretched beam (docs/model.md §1.2).
     #[default]
     Brittle,
-    /// ε|ε|/ε_th² + Θ/Θ_th ≥ 1 for every sign of ε (MODEL.md §4).
+    /// ε|ε|/ε_th² + Θ/Θ_th ≥ 1 for every sign of ε (docs/model.md §4).
     Plastic,
 }
 
@@ -37,10 +37,10 @@ fn strain_term(rule: BreakRule, strain: f64, strain_th: f64) -> f64 {
 /// the larger end rotation relative to the beam axis (rad), and the beam's
 /// thresholds ε_th > 0, Θ_th > 0 (rad):
 ///
-/// - brittle (MODEL.md §1.2): (ε/ε_th)² + Θ/Θ_th for ε > 0. A compressed or
+/// - brittle (docs/model.md §1.2): (ε/ε_th)² + Θ/Θ_th for ε > 0. A compressed or
 ///   unstrained beam (ε ≤ 0) never breaks under this rule; its index is defined
 ///   as 0 (finite, and "no damage", whatever Θ is).
-/// - plastic (MODEL.md §4): ε|ε|/ε_th² + Θ/Θ_th for every ε; compression lowers
+/// - plastic (docs/model.md §4): ε|ε|/ε_th² + Θ/Θ_th for every ε; compression lowers
 ///   the index, so a compressed beam fails only by bending/shear, later the more
 ///   it is compressed.
 ///
@@ -59,13 +59,13 @@ pub fn breaking_index(
     strain_term(rule, strain, strain_th) + theta_max / theta_th
 }
 
-/// Whether the beam breaks in this step: [`breaking_index`] ≥ 1 (MODEL.md §1.2, §4).
+/// Whether the beam breaks in this step: [`breaking_index`] ≥ 1 (docs/model.md §1.2, §4).
 #[inline]
 pub fn breaks(rule: BreakRule, strain: f64, theta_max: f64, strain_th: f64, theta_th: f64) -> bool {
     breaking_index(rule, strain, theta_max, strain_th, theta_th) >= 1.0
 }
 
-/// Which term of the rule is the larger, for the break event (MODEL.md §1.2):
+/// Which term of the rule is the larger, for the break event (docs/model.md §1.2):
 /// `Stretch` when the strain term ((ε/ε_th)², or ε|ε|/ε_th² for the plastic rule)
 /// exceeds the bending term Θ/Θ_th, `Bend` otherwise (ties included, so a
 /// compressed beam under the plastic rule always reports `Bend`).
@@ -92,7 +92,7 @@ pub enum Thresholds {
     Fixed { strain: f64, theta: f64 },
     /// ε_th and Θ_th drawn independently from Weibull distributions with scales
     /// `strain_scale`, `theta_scale` (rad) and the common shape (Weibull exponent)
-    /// `shape` (MODEL.md §1.2).
+    /// `shape` (docs/model.md §1.2).
     Weibull {
         strain_scale: f64,
         theta_scale: f64,
@@ -106,7 +106,7 @@ impl Thresholds {
     ///
     /// # Model
     /// p(x) = (m/λ)(x/λ)^(m−1) exp(−(x/λ)^m), sampled by the inverse CDF
-    /// ([`crate::rng::weibull`]), MODEL.md §1.2.
+    /// ([`crate::rng::weibull`]), docs/model.md §1.2.
     pub fn draw<R: RngCore>(&self, rng: &mut R) -> (f64, f64) {
         match *self {
             Thresholds::Fixed { strain, theta } => (strain, theta),

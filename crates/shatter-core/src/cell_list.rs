@@ -1,5 +1,5 @@
 //! A neighbour (Verlet) list of spheres built with cell lists
-//! (reference/crates-and-style.md §1.6).
+//! (docs/architecture.md, "Dependencies").
 //!
 //! The points are binned into a grid of cubic-ish cells of edge at least
 //! 2 r_max + skin over their current bounding box (counting sort, CSR offsets);

@@ -1,4 +1,4 @@
-//! The break event (MODEL.md §1.2): one record per beam that breaks.
+//! The break event (docs/model.md §1.2): one record per beam that breaks.
 
 use serde::{Deserialize, Serialize};
 

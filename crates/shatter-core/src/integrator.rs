@@ -1,8 +1,8 @@
 //! Time integrators for second-order equations x'' = a(x, v, t): Gear
-//! predictor–correctors with 4, 5 or 6 values and velocity Verlet (MODEL.md §1.1).
+//! predictor–correctors with 4, 5 or 6 values and velocity Verlet (docs/model.md §1.1).
 //!
 //! A [`Dof`] holds one kind of degree of freedom for every element (positions,
-//! 2D angles, or the 3D lab-frame angular displacement of MODEL.md App. B) as
+//! 2D angles, or the 3D lab-frame angular displacement of docs/model.md App. B) as
 //! structure-of-arrays. A time step is
 //!
 //! ```text
@@ -18,7 +18,7 @@ use crate::math::Vector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// The integration scheme (MODEL.md §1.1). `Gear6` is the default of both models.
+/// The integration scheme (docs/model.md §1.1). `Gear6` is the default of both models.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Scheme {
@@ -46,7 +46,7 @@ impl Scheme {
     }
 
     /// Gear corrector coefficients c_0..c_5 for second-order equations
-    /// (Allen & Tildesley, MODEL.md §1.1 table); unused entries are zero.
+    /// (Allen & Tildesley, docs/model.md §1.1 table); unused entries are zero.
     fn gear_coefficients(self) -> [f64; 6] {
         match self {
             Scheme::Gear4 => [1.0 / 6.0, 5.0 / 6.0, 1.0, 1.0 / 3.0, 0.0, 0.0],
@@ -82,7 +82,7 @@ type GearItem<'a, V> = (((&'a mut V, &'a mut V), &'a mut V), &'a mut Higher<V>);
 /// truthful after [`predict`](Self::predict) and after [`correct`](Self::correct).
 /// They may be written between steps: `x` is the position itself (the 3D
 /// rotation code resets the angular displacement `x[i]` to zero after composing
-/// it into the quaternion, MODEL.md App. B); to change a velocity use
+/// it into the quaternion, docs/model.md App. B); to change a velocity use
 /// [`set_velocity`](Self::set_velocity), which also forgets the higher derivatives.
 ///
 /// With [`Scheme::Verlet`], `v` after `predict` is the half-step velocity
@@ -186,7 +186,7 @@ impl<V: Vector> Dof<V> {
     /// # Model
     /// Gear: the Taylor (Pascal-triangle) update of the scaled derivatives
     /// r_k = dt^k/k! · x^(k), written here for the unscaled ones,
-    /// x^(k) ← Σ_{j≥k} x^(j) dt^(j−k)/(j−k)! (MODEL.md §1.1).
+    /// x^(k) ← Σ_{j≥k} x^(j) dt^(j−k)/(j−k)! (docs/model.md §1.1).
     /// Verlet: v ← v + a dt/2, x ← x + v dt (kick, drift).
     pub fn predict(&mut self, dt: f64) {
         match self.scheme {
@@ -202,7 +202,7 @@ impl<V: Vector> Dof<V> {
     ///
     /// # Model
     /// Gear: Δ = (a_c − a_p)·dt²/2 and r_k ← r_k + c_k Δ with the Allen–Tildesley
-    /// coefficients c_k for second-order equations (MODEL.md §1.1 table; c_2 = 1,
+    /// coefficients c_k for second-order equations (docs/model.md §1.1 table; c_2 = 1,
     /// so a = a_c exactly). Verlet: a ← a_c, v ← v + a dt/2 (the second kick).
     ///
     /// # Panics

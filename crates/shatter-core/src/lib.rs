@@ -1,4 +1,4 @@
-//! Shared machinery of the shatter DEM models (ARCHITECTURE.md, `shatter-core`):
+//! Shared machinery of the shatter DEM models (docs/architecture.md, "Crates"):
 //! vectors and quaternions, the time integrators, seeded random streams and the
 //! Weibull distribution, the breaking rules, union–find, cell lists and the
 //! break-event type. Nothing here knows about files, plots or the CLI.

@@ -50,7 +50,7 @@ impl Vector for DVec3 {
 /// # Model
 /// q = (cos(|φ|/2), sin(|φ|/2) φ/|φ|), i.e. exp(½φ) for φ a pure quaternion;
 /// φ in rad. Used to compose a lab-frame angular increment into an orientation,
-/// q ← exp(½Δφ) ⊗ q (MODEL.md App. B). Below |φ| = 1e-4 both components come
+/// q ← exp(½Δφ) ⊗ q (docs/model.md App. B). Below |φ| = 1e-4 both components come
 /// from their Taylor series, whose first omitted terms are below 1e-26.
 pub fn rotation_from_vector(phi: DVec3) -> DQuat {
     let angle2 = phi.length_squared();

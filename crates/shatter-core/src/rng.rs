@@ -1,7 +1,7 @@
-//! Reproducible random numbers (MODEL.md §1.4): one run seed, split into
+//! Reproducible random numbers (docs/model.md §1.4): one run seed, split into
 //! independent named streams, and the few distributions that define the physics,
 //! sampled by our own code so that no dependency upgrade changes them
-//! (reference/crates-and-style.md §1.7).
+//! (docs/architecture.md, "Dependencies").
 //!
 //! ```text
 //! let streams = Streams::new(seed);
@@ -96,7 +96,7 @@ pub fn uniform01<R: RngCore>(rng: &mut R) -> f64 {
 /// # Model
 /// Density p(x) = (m/λ)(x/λ)^(m−1) exp(−(x/λ)^m), CDF F(x) = 1 − exp(−(x/λ)^m),
 /// sampled by the inverse CDF x = λ(−ln(1−U))^(1/m), U uniform in [0, 1)
-/// (MODEL.md §1.2, the beam thresholds). x has the units of λ.
+/// (docs/model.md §1.2, the beam thresholds). x has the units of λ.
 #[inline]
 pub fn weibull<R: RngCore>(rng: &mut R, scale: f64, shape: f64) -> f64 {
     let u = uniform01(rng);

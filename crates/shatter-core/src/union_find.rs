@@ -1,4 +1,4 @@
-//! Disjoint sets for fragment identification (MODEL.md §1.3): elements joined by
+//! Disjoint sets for fragment identification (docs/model.md §1.3): elements joined by
 //! an intact beam belong to the same fragment.
 //!
 //! No hashing and no dependence on thread count: the same sequence of unions gives

@@ -1,6 +1,6 @@
 //! Semantic validation of configurations: each model's config reports every
 //! value it refuses, by its dotted key, so that the loader can point at the file
-//! and line (STYLE.md: errors are for people).
+//! and line (docs/architecture.md, "Conventions": errors are for people).
 
 /// One refused value.
 #[derive(Clone, Debug, PartialEq, Eq)]

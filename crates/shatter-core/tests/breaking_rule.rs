@@ -1,4 +1,4 @@
-//! The breaking rules (VALIDATION.md, Breaking and fragments; MODEL.md §1.2, §4).
+//! The breaking rules (docs/experiments.md, Validation, Breaking and fragments; docs/model.md §1.2, §4).
 
 use shatter_core::breaking::{BreakRule, breaking_index, breaks, dominant_mode};
 use shatter_core::events::BreakMode;
@@ -23,7 +23,7 @@ fn pure_stretch_breaks_exactly_at_the_strain_threshold() {
 
 #[test]
 fn pure_bending_breaks_exactly_at_the_angle_threshold() {
-    // MODEL.md §1.2: the brittle rule applies only to ε > 0 (ε ≤ 0 never breaks),
+    // docs/model.md §1.2: the brittle rule applies only to ε > 0 (ε ≤ 0 never breaks),
     // so "pure bending" there means a beam at a vanishing positive strain.
     for (rule, strain) in [(BreakRule::Brittle, 1e-12), (BreakRule::Plastic, 0.0)] {
         assert!(breaks(rule, strain, THETA_TH, EPS_TH, THETA_TH));
@@ -77,7 +77,7 @@ fn mixed_loading_follows_the_failure_curve() {
 #[test]
 fn compressed_beam_breaks_only_under_the_plastic_rule() {
     let strain = -0.5 * EPS_TH;
-    // Brittle (MODEL.md §1.2): ε ≤ 0 never breaks, however large the bending.
+    // Brittle (docs/model.md §1.2): ε ≤ 0 never breaks, however large the bending.
     for theta in [0.0, THETA_TH, 10.0 * THETA_TH] {
         assert!(!breaks(BreakRule::Brittle, strain, theta, EPS_TH, THETA_TH));
         assert!(!breaks(BreakRule::Brittle, 0.0, theta, EPS_TH, THETA_TH));
@@ -89,7 +89,7 @@ fn compressed_beam_breaks_only_under_the_plastic_rule() {
             THETA_TH
         ));
     }
-    // Plastic (MODEL.md §4): ε|ε|/ε_th² = −1/4 here, so it fails in shear/bending
+    // Plastic (docs/model.md §4): ε|ε|/ε_th² = −1/4 here, so it fails in shear/bending
     // at Θ = 1.25 Θ_th — later than an unstrained beam, and in bend mode.
     let theta_break = 1.25 * THETA_TH;
     assert!(breaks(

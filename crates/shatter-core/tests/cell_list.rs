@@ -1,5 +1,5 @@
-//! The cell-list neighbour list against brute force (reference/crates-and-style.md
-//! §1.6): uniform, bimodal and spread-out clouds, rebuild logic, determinism.
+//! The cell-list neighbour list against brute force (docs/architecture.md,
+//! "Dependencies"): uniform, bimodal and spread-out clouds, rebuild logic, determinism.
 
 use shatter_core::cell_list::NeighbourList;
 use shatter_core::math::DVec3;

@@ -1,4 +1,4 @@
-//! Integrator validation (VALIDATION.md, Integrators): measured global order on
+//! Integrator validation (docs/experiments.md, Validation, Integrators): measured global order on
 //! the harmonic oscillator, free rigid rotation, exactness for constant
 //! acceleration, and thread-count determinism.
 
@@ -59,7 +59,7 @@ fn harmonic_oscillator_global_order() {
         (Scheme::Gear6, 5.0),
     ] {
         for order in measured_orders(scheme, dt, true) {
-            // VALIDATION.md: Verlet ≈ 2, Gear 4-value ≈ 4, Gear 5-/6-value ≈ 5, ±0.3.
+            // docs/experiments.md, Validation: Verlet ≈ 2, Gear 4-value ≈ 4, Gear 5-/6-value ≈ 5, ±0.3.
             assert!(
                 (order - expected).abs() <= 0.3,
                 "{scheme:?}: measured order {order}, expected {expected} ± 0.3"
@@ -82,7 +82,7 @@ fn gear_corrector_coefficients_match_the_table() {
     // Δ = (a_c − a_p)·dt²/2 = 1 leaves the scaled derivatives r_k = c_k
     // (r_2 = 1), and a later prediction over s·dt gives x = Σ r_k s^k.
     let table: [(Scheme, &[f64]); 3] = [
-        // MODEL.md §1.1 (Allen & Tildesley, second-order equations).
+        // docs/model.md §1.1 (Allen & Tildesley, second-order equations).
         (Scheme::Gear4, &[1.0 / 6.0, 5.0 / 6.0, 1.0, 1.0 / 3.0]),
         (
             Scheme::Gear5,
@@ -188,7 +188,7 @@ fn angle_between(a: DQuat, b: DQuat) -> f64 {
 #[test]
 fn free_rigid_rotation() {
     // A sphere spinning freely (M = 0) about a fixed axis: φ'' = 0 in the lab
-    // frame (MODEL.md App. B); the orientation after t is exp(½ωt) ⊗ q0.
+    // frame (docs/model.md App. B); the orientation after t is exp(½ωt) ⊗ q0.
     let omega = DVec3::new(0.3, -0.5, 0.8);
     let q0 = DQuat::from_xyzw(0.1, 0.7, -0.2, 0.5).normalize();
     let dt = 1e-3;
@@ -211,7 +211,7 @@ fn free_rigid_rotation() {
             "{scheme:?}: angle {:.6} rad, error {error:.3e} rad, worst ||q|-1| {worst_norm_error:.1e}",
             omega.length() * t
         );
-        // VALIDATION.md: normalised to 1e-12 over 1e5 steps.
+        // docs/experiments.md, Validation: normalised to 1e-12 over 1e5 steps.
         assert!(worst_norm_error < 1e-12);
         // Constant spin is integrated exactly; 1e5 compositions accumulate only
         // round-off (~1e5 · 1e-16 ≪ 1e-9 rad).

@@ -1,5 +1,5 @@
-//! Random streams and sampling (VALIDATION.md, Breaking and fragments: Weibull
-//! sampling; MODEL.md §1.4 reproducibility).
+//! Random streams and sampling (docs/experiments.md, Validation, Breaking and fragments: Weibull
+//! sampling; docs/model.md §1.4 reproducibility).
 
 use shatter_core::breaking::Thresholds;
 use shatter_core::rng::{RngCore, Streams, normal, uniform01, weibull};
@@ -93,7 +93,7 @@ fn weibull_moments_and_ks() {
             (mean - exact_mean) / se_mean,
             (var - exact_var) / se_var
         );
-        // Mean λΓ(1+1/m) and variance λ²[Γ(1+2/m) − Γ²(1+1/m)] (VALIDATION.md),
+        // Mean λΓ(1+1/m) and variance λ²[Γ(1+2/m) − Γ²(1+1/m)] (docs/experiments.md, Validation),
         // within 4 standard errors (a 6e-5 two-sided chance of a false alarm).
         assert!((mean - exact_mean).abs() < 4.0 * se_mean);
         assert!((var - exact_var).abs() < 4.0 * se_var);

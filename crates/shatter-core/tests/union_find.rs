@@ -1,4 +1,4 @@
-//! Fragment identification by union–find on constructed graphs (VALIDATION.md,
+//! Fragment identification by union–find on constructed graphs (docs/experiments.md, Validation,
 //! Breaking and fragments): chains, rings, isolated elements.
 
 use shatter_core::union_find::UnionFind;

@@ -10,7 +10,7 @@ use crate::{Avalanche, sort_thresholds};
 /// With k fibers broken, each of the N − k intact ones carries N σ / (N − k);
 /// the weakest intact one, of threshold x_(k+1) (sorted, 1-based), breaks at
 /// σ_k = x_(k+1) (N − k) / N (Hemmer & Hansen, J. Appl. Mech. 59, 909 (1992);
-/// MODEL.md §5). `sorted` must be in increasing order and
+/// docs/model.md §5). `sorted` must be in increasing order and
 /// `broken < sorted.len()`.
 #[inline]
 pub fn load_to_break_next(sorted: &[f64], broken: usize) -> f64 {

@@ -1,4 +1,4 @@
-//! Fiber bundle models (MODEL.md §5): the mean-field reference of shatter.
+//! Fiber bundle models (docs/model.md §5): the mean-field reference of shatter.
 //!
 //! N parallel fibers, linear elastic with unit stiffness (E = 1, so a fiber's
 //! stress equals its strain), each breaking irreversibly when its stress reaches
@@ -33,7 +33,7 @@ use serde::{Deserialize, Serialize};
 
 pub use thresholds::{FbmError, Thresholds};
 
-/// Name of the random stream the thresholds are drawn from (MODEL.md §1.4).
+/// Name of the random stream the thresholds are drawn from (docs/model.md §1.4).
 pub const THRESHOLD_STREAM: &str = "thresholds";
 
 /// One avalanche of a quasi-static load-controlled run: the fibers that break at

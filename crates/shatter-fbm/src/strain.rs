@@ -39,7 +39,7 @@ pub fn strain_grid(max_strain: f64, points: usize) -> Vec<f64> {
 ///
 /// # Model
 /// σ(ε) = [1 − P_N(ε)] E ε with E = 1 and P_N(ε) the fraction of fibers with
-/// threshold < ε (MODEL.md §5); a fiber whose threshold equals ε still carries
+/// threshold < ε (docs/model.md §5); a fiber whose threshold equals ε still carries
 /// its load, so σ(ε) reaches its maximum at a threshold (see [`sample_peak`]).
 pub fn sample_curve(sorted: &[f64], strains: &[f64]) -> Vec<ConstitutivePoint> {
     debug_assert!(sorted.is_sorted(), "thresholds must be sorted");
@@ -87,7 +87,7 @@ pub fn sample_peak(sorted: &[f64]) -> Peak {
 /// The mean-field constitutive law of an infinite bundle.
 ///
 /// # Model
-/// σ(ε) = [1 − P(ε)] E ε with E = 1 and P the threshold CDF (MODEL.md §5;
+/// σ(ε) = [1 − P(ε)] E ε with E = 1 and P the threshold CDF (docs/model.md §5;
 /// Hansen, Hemmer & Pradhan, *The Fiber Bundle Model*, Wiley 2015, ch. 2).
 #[inline]
 pub fn analytic_stress(thresholds: &Thresholds, strain: f64) -> f64 {
@@ -113,7 +113,7 @@ pub fn analytic_curve(thresholds: &Thresholds, strains: &[f64]) -> Vec<Constitut
 ///
 /// # Model
 /// Weibull (λ, m): dσ/dε = 0 gives (ε_c/λ)^m = 1/m, so ε_c = λ m^(−1/m),
-/// D = P(ε_c) = 1 − e^(−1/m), σ_c = ε_c e^(−1/m) (MODEL.md §5).
+/// D = P(ε_c) = 1 − e^(−1/m), σ_c = ε_c e^(−1/m) (docs/model.md §5).
 /// Uniform on [a, b]: σ(ε) = ε (b − ε)/(b − a) above a, maximal at ε_c = b/2 with
 /// σ_c = b²/(4(b − a)) and D = (b/2 − a)/(b − a) when b ≥ 2a; otherwise the peak
 /// is the last point before any fiber breaks, ε_c = σ_c = a, D = 0.

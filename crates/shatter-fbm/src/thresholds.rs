@@ -100,7 +100,7 @@ impl Thresholds {
     ///
     /// # Model
     /// Weibull: P(x) = 1 − exp(−(x/λ)^m) for x ≥ 0; uniform on [a, b]:
-    /// P(x) = (x − a)/(b − a) clamped to [0, 1] (MODEL.md §5).
+    /// P(x) = (x − a)/(b − a) clamped to [0, 1] (docs/model.md §5).
     #[inline]
     pub fn cdf(&self, x: f64) -> f64 {
         match *self {

@@ -1,6 +1,6 @@
 //! ELS under quasi-static load control: the sort-and-scan solution against a
 //! direct simulation, a hand-made bundle, and the exact avalanche-size exponents
-//! (VALIDATION.md, Analysis; EXPERIMENTS.md D1).
+//! (docs/experiments.md, Validation, Analysis; docs/experiments.md D1).
 
 mod common;
 

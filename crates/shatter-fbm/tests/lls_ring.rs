@@ -1,5 +1,5 @@
 //! LLS on a 1D ring: a hand-made bundle, the heap-and-linked-list solution
-//! against a direct simulation, and determinism (MODEL.md §5).
+//! against a direct simulation, and determinism (docs/model.md §5).
 
 use shatter_fbm::lls::{avalanches_ring, stress_factor};
 use shatter_fbm::{Avalanche, Thresholds, els};

@@ -1,5 +1,5 @@
 //! The local discrete power-law MLE the exponent tests rely on recovers a known
-//! exponent from synthetic samples (VALIDATION.md, Analysis).
+//! exponent from synthetic samples (docs/experiments.md, Validation, Analysis).
 
 mod common;
 

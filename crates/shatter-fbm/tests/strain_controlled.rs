@@ -1,5 +1,5 @@
 //! Strain-controlled loading: the peak of σ(ε) against the mean-field results
-//! (MODEL.md §5; EXPERIMENTS.md D2).
+//! (docs/model.md §5; docs/experiments.md D2).
 
 use shatter_fbm::strain::{
     analytic_curve, analytic_peak, analytic_stress, sample_curve, sample_peak, strain_grid,
@@ -14,7 +14,7 @@ fn sorted_sample(thresholds: Thresholds, n: usize, seed: u64) -> Vec<f64> {
 
 #[test]
 fn damage_at_the_peak_is_one_minus_exp_of_minus_one_over_m() {
-    // D(m) = P(ε_c) = 1 − e^(−1/m) at ε_c = λ m^(−1/m) (MODEL.md §5), from the
+    // D(m) = P(ε_c) = 1 − e^(−1/m) at ε_c = λ m^(−1/m) (docs/model.md §5), from the
     // exact maximum of the sample's σ(ε), within 2%. The peak is flat, so its
     // position in one bundle of 10⁶ fibers wanders by ~N^(−1/3) (≈ 2% in D):
     // average D over 8 bundles.
@@ -71,7 +71,7 @@ fn uniform_thresholds_peak_at_one_half_and_one_quarter() {
 
 #[test]
 fn weibull_peak_is_at_lambda_m_to_the_minus_one_over_m() {
-    // ε_c = λ m^(−1/m), σ_c = ε_c e^(−1/m) (MODEL.md §5); check it is a maximum
+    // ε_c = λ m^(−1/m), σ_c = ε_c e^(−1/m) (docs/model.md §5); check it is a maximum
     // of the analytic curve.
     let thresholds = Thresholds::weibull(2.0, 4.0).unwrap();
     let peak = analytic_peak(&thresholds);

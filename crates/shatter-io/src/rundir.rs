@@ -1,5 +1,5 @@
 //! The run directory: the contract between the engine and the measurements
-//! (ARCHITECTURE.md, "Run directory").
+//! (README, "The run directory"; docs/architecture.md).
 //!
 //! Two promises: a bad output directory is refused before anything is written,
 //! and nothing already written is lost when a run is interrupted. Whole files

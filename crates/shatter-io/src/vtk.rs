@@ -1,7 +1,7 @@
 //! A small VTK XML writer: `.vtu` unstructured grids and `.pvd` time series
 //! that ParaView, OVITO and meshio open.
 //!
-//! Written by us (STYLE.md): the format needs only points, three cell kinds and
+//! Written by us (docs/architecture.md, "Dependencies"): the format needs only points, three cell kinds and
 //! named data arrays, and vtkio's XML support is unmaintained. Files are built in
 //! memory and written atomically, so a reader never sees half a snapshot.
 //!

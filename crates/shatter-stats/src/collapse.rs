@@ -1,4 +1,4 @@
-//! Automatic data collapse (EXPERIMENTS.md conventions: "the exponents that
+//! Automatic data collapse (docs/experiments.md, "Statistics conventions": "the exponents that
 //! minimise a collapse quality measure (the mean squared distance between the
 //! rescaled curves in their overlap, Houdayer–Hartmann / Bhattacharjee–Seno), with
 //! an uncertainty from the curvature of that measure or a bootstrap").
@@ -58,7 +58,7 @@ pub enum CollapseForm {
         x_c: Option<f64>,
     },
     /// Distribution collapse P(x) = x̄^β f(x/x̄^α) with p = x̄ the mean of each
-    /// curve's samples (EXPERIMENTS.md A3, B4): x' = x x̄^(−α), y' = P x̄^(−β).
+    /// curve's samples (docs/experiments.md A3, B4): x' = x x̄^(−α), y' = P x̄^(−β).
     /// Exponents [α, β].
     Distribution,
 }

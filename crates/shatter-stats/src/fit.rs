@@ -1,5 +1,5 @@
 //! Nonlinear least squares with parameter uncertainties, and the functional forms
-//! of EXPERIMENTS.md with automatic starting values.
+//! of docs/experiments.md with automatic starting values.
 //!
 //! Minimised: χ² = Σ_i ((y_i − f(p; x_i)) / σ_i)², by Levenberg–Marquardt
 //! ([`crate::optimize::levenberg_marquardt`]). Covariance of the parameters
@@ -265,7 +265,7 @@ fn names(n: &[&str]) -> Vec<String> {
 /// linear problem, solved exactly). Parameters (a, τ).
 ///
 /// This is least squares on (binned) data: a secondary estimate only
-/// (EXPERIMENTS.md conventions); for exponents of samples use
+/// (docs/experiments.md, "Statistics conventions"); for exponents of samples use
 /// [`crate::powerlaw::fit_continuous`] / [`crate::powerlaw::fit_discrete`].
 pub fn fit_power_law_least_squares(
     x: &[f64],
@@ -292,7 +292,7 @@ pub fn fit_power_law_least_squares(
 }
 
 /// Power law with an exponential cutoff, f(x) = a x^(−τ) exp(−x/x₀)
-/// (EXPERIMENTS.md B4 p(m) ∝ m^(−τ) exp(−m/m₀); A5 d(r) ∝ r^(−ρ) exp(−r/r₀)),
+/// (docs/experiments.md B4 p(m) ∝ m^(−τ) exp(−m/m₀); A5 d(r) ∝ r^(−ρ) exp(−r/r₀)),
 /// fitted in log space: ln f = ln a − τ ln x − x/x₀, linear in (ln a, τ, 1/x₀),
 /// so the start is the exact linear solution. Parameters (a, tau, x0).
 ///
@@ -329,7 +329,7 @@ pub fn fit_power_law_cutoff(
 }
 
 /// Power law with a stretched-exponential cutoff, f(x) = a x^(−τ) exp(−(x/b)^δ)
-/// (EXPERIMENTS.md A3 burst distributions, A6 σ(r) ∝ r^(−ω) exp(−(r/r₀)^ϑ)),
+/// (docs/experiments.md A3 burst distributions, A6 σ(r) ∝ r^(−ω) exp(−(r/r₀)^ϑ)),
 /// fitted in log space: ln f = ln a − τ ln x − (x/b)^δ, with b, δ > 0 fitted as
 /// logarithms. Parameters (a, tau, b, delta).
 ///
@@ -378,7 +378,7 @@ pub fn fit_stretched_power_law(
     )
 }
 
-/// Power law plus exponential, p(l) = a l^(−γ) + c e^(−l/b) (EXPERIMENTS.md A4,
+/// Power law plus exponential, p(l) = a l^(−γ) + c e^(−l/b) (docs/experiments.md A4,
 /// crack-tip jump lengths), fitted in log space with a, c, b > 0 fitted as
 /// logarithms. Parameters (a, gamma, c, b).
 ///
@@ -447,7 +447,7 @@ pub fn fit_power_law_plus_exponential(
 }
 
 /// Power law with an offset, y = c + a x^(−μ), fitted in linear space
-/// (EXPERIMENTS.md A2 D(m) = B + A m^(−μ); B3 v_c(R) = v_c(∞) + A R^(−1/ν)).
+/// (docs/experiments.md A2 D(m) = B + A m^(−μ); B3 v_c(R) = v_c(∞) + A R^(−1/ν)).
 /// Parameters (c, a, mu).
 ///
 /// Start: for μ on a grid over [0.02, 6], (c, a) by linear least squares; the best

@@ -1,4 +1,4 @@
-//! Binned probability densities (EXPERIMENTS.md, statistics conventions:
+//! Binned probability densities (docs/experiments.md, "Statistics conventions":
 //! "histograms of quantities spanning decades use logarithmic bins and are
 //! normalised as probability densities (counts / (N · bin width))").
 
@@ -80,7 +80,7 @@ fn log_bin_index(x: f64, b: f64) -> i64 {
 /// decades so that histograms of different data sets share edges. Every bin from
 /// the one holding min(samples) to the one holding max(samples) is returned,
 /// empty ones included (density 0), so that Σ density·width = 1 exactly.
-/// density = count/(N·width), error = √count/(N·width) (EXPERIMENTS.md conventions).
+/// density = count/(N·width), error = √count/(N·width) (docs/experiments.md, "Statistics conventions").
 ///
 /// Errors: empty input, a non-finite or non-positive sample, bins_per_decade ≤ 0.
 pub fn log_binned_density(samples: &[f64], bins_per_decade: f64) -> Result<Vec<Bin>, StatsError> {

@@ -1,6 +1,6 @@
 //! Statistics of crackling noise and fragmentation, as pure functions of numbers.
 //!
-//! The conventions are those of `EXPERIMENTS.md` (statistics conventions at the top):
+//! The conventions are those of docs/experiments.md ("Statistics conventions"):
 //!
 //! - [`histogram`]: logarithmically (and linearly) binned probability densities,
 //!   normalised so that Σ density·width = 1;
@@ -9,10 +9,10 @@
 //!   Kolmogorov–Smirnov distance, bootstrap confidence intervals and the
 //!   semi-parametric goodness-of-fit p-value;
 //! - [`fit`](mod@fit): nonlinear least squares (Levenberg–Marquardt) with parameter
-//!   covariances, and the functional forms of EXPERIMENTS.md with automatic starts;
+//!   covariances, and the functional forms of docs/experiments.md with automatic starts;
 //! - [`collapse`](mod@collapse): automatic data collapse by minimising the Houdayer–Hartmann /
 //!   Bhattacharjee–Seno quality measure;
-//! - [`fss`]: finite-size scaling of EXPERIMENTS.md B3 as wrappers over the above.
+//! - [`fss`]: finite-size scaling of docs/experiments.md B3 as wrappers over the above.
 //!
 //! Nothing here knows about particles or beams. Every random number comes from a
 //! seeded [`rand_xoshiro::Xoshiro256PlusPlus`] stream per bootstrap replica

@@ -1,4 +1,4 @@
-//! VALIDATION.md *Analysis*: "Data collapse recovers known exponents from
+//! docs/experiments.md, Validation *Analysis*: "Data collapse recovers known exponents from
 //! synthetic families of curves" — within the reported uncertainty.
 
 use shatter_stats::collapse::{

@@ -1,4 +1,4 @@
-//! VALIDATION.md *Analysis*: "log-binned densities integrate to 1".
+//! docs/experiments.md, Validation *Analysis*: "log-binned densities integrate to 1".
 
 use shatter_stats::histogram::{
     linear_binned_density, log_binned_density, log_binned_density_discrete,

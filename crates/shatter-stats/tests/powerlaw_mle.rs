@@ -1,4 +1,4 @@
-//! VALIDATION.md *Analysis*: "Power-law MLE recovers a known exponent from
+//! docs/experiments.md, Validation *Analysis*: "Power-law MLE recovers a known exponent from
 //! synthetic samples (continuous and discrete, with and without an exponential
 //! cutoff) within its confidence interval in ≥ 90% of repetitions".
 //!

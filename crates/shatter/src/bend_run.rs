@@ -1,5 +1,5 @@
 //! `shatter bend`: one three-point-bending run of the 2D model written to a
-//! run directory (MODEL.md §2.5; same layout as `shatter impact`).
+//! run directory (docs/model.md §2.5; same layout as `shatter impact`).
 
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -202,7 +202,7 @@ fn beam_midpoints(bend: &Bend) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// `interface.csv`: the interface beams ordered by height (EXPERIMENTS.md A4).
+/// `interface.csv`: the interface beams ordered by height (docs/experiments.md A4).
 fn write_interface(bend: &Bend, midpoints: &[[f64; 2]], dir: &RunDir) -> Result<(), Failure> {
     let b = &bend.solid.beams;
     let mut table = CsvTable::create(&dir.path("interface.csv"), INTERFACE_HEADER)?;
@@ -224,7 +224,7 @@ fn write_interface(bend: &Bend, midpoints: &[[f64; 2]], dir: &RunDir) -> Result<
 
 /// `half_height.csv` and `stress_map.csv`: beam strains and axial stresses
 /// E·ε (tension positive) when the crack tip first reaches half the depth
-/// (EXPERIMENTS.md A5, A6).
+/// (docs/experiments.md A5, A6).
 fn write_half_height(
     bend: &Bend,
     youngs_modulus: f64,
@@ -417,7 +417,7 @@ pub fn execute(
             "G. Timár, PhD thesis, University of Debrecen (2012)"
         ],
     });
-    // The bar and the crack tip at half height (EXPERIMENTS.md A4–A6).
+    // The bar and the crack tip at half height (docs/experiments.md A4–A6).
     summary["limit"] = json!(cfg.breaking.limit);
     summary["weibull_shape"] = json!(cfg.breaking.weibull_shape);
     summary["cell_size"] = json!(cfg.bar.cell_size);

@@ -1,5 +1,5 @@
 //! `shatter calibrate tension|wave|contact`: the calibration measurements of the
-//! 3D material (PARAMETERS.md, "Calibration targets"; docs/calibration.md),
+//! 3D material (docs/model.md §3.6, docs/experiments.md part E; docs/calibration.md),
 //! printed next to the source's figures and written to a run directory
 //! (`config.toml`, a CSV table, `calibration.json`).
 

@@ -1,4 +1,4 @@
-//! `shatter fbm`: one fiber bundle run (MODEL.md §5, EXPERIMENTS.md D) written
+//! `shatter fbm`: one fiber bundle run (docs/model.md §5, docs/experiments.md part D) written
 //! to a run directory: `config.toml`, `avalanches.csv` (load control) or
 //! `constitutive.csv` (strain control), and `summary.json`.
 
@@ -247,7 +247,7 @@ fn load_controlled(
     let damage_at_peak = (n - last.intact - last.size) as f64 / n as f64;
     let before_failure = &avalanches[..avalanches.len() - 1];
     let largest = before_failure.iter().map(|a| a.size).max().unwrap_or(0);
-    // The same estimate as `shatter analyze fbm-avalanches` (EXPERIMENTS.md D1),
+    // The same estimate as `shatter analyze fbm-avalanches` (docs/experiments.md D1),
     // whole loading; a bundle too small for a tail gets none.
     let sizes: Vec<u64> = before_failure.iter().map(|a| a.size as u64).collect();
     let exponent_options = ExponentOptions::default();

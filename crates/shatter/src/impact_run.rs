@@ -1,5 +1,5 @@
 //! `shatter impact`: one impact run written to a run directory
-//! (ARCHITECTURE.md, run directory; README, run-directory format).
+//! (docs/architecture.md, data flow; README, run-directory format).
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -67,7 +67,7 @@ pub const FRAGMENTS_HEADER: &[&str] = &[
     "inertia_3",
 ];
 
-/// The columns of `BREAKS_HEADER` for one break event (MODEL.md §1.2), shared
+/// The columns of `BREAKS_HEADER` for one break event (docs/model.md §1.2), shared
 /// by every experiment's `breaks.csv`.
 pub fn break_fields(e: &BreakEvent) -> [Field<'static>; 13] {
     [

@@ -32,9 +32,9 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Impact of a bonded-sphere sample on a hard plate (MODEL.md §3.4).
+    /// Impact of a bonded-sphere sample on a hard plate (docs/model.md §3.4).
     Impact(RunArgs),
-    /// Three-point bending of a 2D Voronoi bar (MODEL.md §2.5).
+    /// Three-point bending of a 2D Voronoi bar (docs/model.md §2.5).
     Bend(RunArgs),
     /// Print the complete default config of an experiment, with a comment on every key.
     Config {
@@ -49,9 +49,9 @@ enum Command {
     Sweep(campaign::SweepArgs),
     /// Gather a campaign's run summaries into one tidy CSV.
     Collect(campaign::CollectArgs),
-    /// Fiber bundle model (MODEL.md §5).
+    /// Fiber bundle model (docs/model.md §5).
     Fbm(fbm_run::FbmArgs),
-    /// Measurements of EXPERIMENTS.md from runs or campaigns (tables + plots).
+    /// Measurements of docs/experiments.md from runs or campaigns (tables + plots).
     Analyze(analyze::AnalyzeArgs),
 }
 

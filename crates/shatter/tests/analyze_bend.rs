@@ -1,4 +1,4 @@
-//! End-to-end tests of `shatter analyze bend-*` (EXPERIMENTS.md A1–A6): on a
+//! End-to-end tests of `shatter analyze bend-*` (docs/experiments.md A1–A6): on a
 //! hand-written campaign of bend run directories every table and plot is
 //! written and parses, with the fits the data allow; bad inputs and options are
 //! refused with messages that name them; a tiny real `shatter bend` run goes

@@ -76,7 +76,7 @@ fn els_load_control_writes_a_consistent_run_directory() {
     assert_eq!(s["fibers"], 100_000);
     assert_eq!(s["avalanches"], rows.len());
     assert_eq!(s["sigma_c"].as_f64(), Some(rows.last().unwrap()[2]));
-    // Mean field for Weibull m = 3 (MODEL.md §5): D = 1 − e^(−1/3) ≈ 0.2835,
+    // Mean field for Weibull m = 3 (docs/model.md §5): D = 1 − e^(−1/3) ≈ 0.2835,
     // σ_c = 3^(−1/3) e^(−1/3) ≈ 0.4968; 10⁵ fibers are within a few percent.
     let damage = s["damage_at_peak"].as_f64().unwrap();
     assert!((damage - 0.2835).abs() < 0.03, "D = {damage}");
@@ -109,7 +109,7 @@ fn same_seed_gives_identical_files() {
 
 #[test]
 fn strain_control_with_uniform_thresholds_peaks_at_one_quarter() {
-    // Uniform on [0, 1]: σ(ε) = ε(1 − ε), ε_c = 1/2, σ_c = 1/4 (MODEL.md §5).
+    // Uniform on [0, 1]: σ(ε) = ε(1 − ε), ε_c = 1/2, σ_c = 1/4 (docs/model.md §5).
     let scratch = Scratch::new("strain");
     let run = scratch.path("strain");
     fbm(

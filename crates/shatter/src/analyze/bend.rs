@@ -1,4 +1,4 @@
-//! `shatter analyze bend-*`: EXPERIMENTS.md part A (A1–A6) over `shatter bend`
+//! `shatter analyze bend-*`: docs/experiments.md part A (A1–A6) over `shatter bend`
 //! run directories, with tables, plots and the key numbers printed.
 
 use std::path::{Path, PathBuf};
