@@ -114,6 +114,8 @@ pub struct RunConfig {
     pub check_time_step: bool,
     pub quiet_steps: u64,
     pub quiet_time: f64,
+    #[serde(default)]
+    pub quiet_after_contact: bool,
     pub max_time: f64,
     pub neighbour_skin: f64,
 }

@@ -15,7 +15,8 @@ use crate::solid::{InitialParticles, NewBeam, Plate, Solid, StepParams};
 /// Why a run stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StopReason {
-    /// No beam broke for `run.quiet_steps` steps (and `run.quiet_time`) after the first break.
+    /// No beam broke for `run.quiet_steps` steps (and `run.quiet_time`) after the
+    /// first break (and, with `run.quiet_after_contact`, nothing touches the plate).
     Quiet,
     /// Nothing broke and the sample has left the plate.
     Rebound,
@@ -337,6 +338,7 @@ impl Impact {
         if let Some(_first) = self.first_break {
             if s.step - self.last_break_step >= r.quiet_steps
                 && s.time - self.last_break_time >= r.quiet_time
+                && (!r.quiet_after_contact || (self.touched && s.particles_touching_plate() == 0))
             {
                 return Some(StopReason::Quiet);
             }

@@ -136,10 +136,20 @@ pub struct ElasticFit {
 /// B7 rows: the runs with no broken beam and both `max_compression` and
 /// `last_contact_time` in their summary, averaged per point.
 pub fn elastic(runs: &[Run], sample: SampleElasticity) -> Vec<ElasticRow> {
+    elastic_below(runs, sample, 0.0)
+}
+
+/// B7 rows of the runs whose final damage is at most `max_damage` (0: no
+/// broken beam at all), averaged per point. A few broken beams out of 10⁵
+/// (the large sample loses a handful of surface beams from 10 m/s on) leave
+/// the elastic response of the sample unchanged; the runs must have run past
+/// the contact (`run.quiet_after_contact`), else the quiet rule may cut them
+/// in the middle of it.
+pub fn elastic_below(runs: &[Run], sample: SampleElasticity, max_damage: f64) -> Vec<ElasticRow> {
     let unbroken: Vec<Run> = runs
         .iter()
         .filter(|r| {
-            r.summary.broken_beams == 0
+            (r.summary.broken_beams == 0 || r.summary.damage <= max_damage)
                 && r.summary.max_compression.is_some()
                 && r.summary.last_contact_time.is_some()
         })

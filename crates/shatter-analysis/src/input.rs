@@ -263,7 +263,7 @@ pub(crate) fn columns(
 }
 
 /// Reads the numeric columns `names` of a CSV file with a header row.
-fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, AnalysisError> {
+pub(crate) fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, AnalysisError> {
     let mut reader = csv::Reader::from_path(path).map_err(|e| format_error(path, e.to_string()))?;
     let header = reader
         .headers()

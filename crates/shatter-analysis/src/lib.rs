@@ -18,6 +18,7 @@
 //! | B4 p(m), collapse, δ = τκ | [`mass_distribution`](mod@mass_distribution) | [`MassBinRow`], [`MassDistributionRow`] | [`mass_distribution()`](mass_distribution::mass_distribution) |
 //! | B5 dD/dt, collapse, t_c | [`damage_rate`](mod@damage_rate) | [`DamageRateRow`], [`DamageRatePoint`] | [`damage_rate()`](damage_rate::damage_rate) |
 //! | B6 D_tot(v₀) power laws | [`total_damage`](mod@total_damage) | [`TotalDamageRow`], [`TotalDamageFit`] | [`total_damage()`](total_damage::total_damage) |
+//! | the stop rule's effect | [`stop_rule`] | [`stop_rule::StopRuleRun`], [`stop_rule::BreakRateRow`] | [`stop_rule::stop_rule`] |
 //! | B7 Hertz regime | [`elastic`](mod@elastic) | [`ElasticRow`], [`ElasticFit`] | [`elastic()`](elastic::elastic) |
 //! | D1 fiber-bundle avalanches P(Δ) | [`fbm`] | [`fbm::AvalancheBinRow`], [`fbm::AvalancheExponentRow`] | [`fbm::fbm_avalanches`] |
 //! | D2 fiber-bundle D(m) at the peak | [`fbm`] | [`fbm::DamageAtPeakRow`] | [`fbm::fbm_damage`] |
@@ -41,6 +42,7 @@ pub mod mean_mass;
 pub mod order_parameter;
 pub mod plot;
 pub mod points;
+pub mod stop_rule;
 pub mod table;
 pub mod total_damage;
 

@@ -10,7 +10,7 @@ use clap::{Args, ValueEnum};
 use shatter_analysis::{
     AnalysisError, Bootstrap, Contents, CriticalVelocity, DamageRateOptions, Figure, FssOptions,
     MassDistributionOptions, MeanMassRow, OrderParameterRow, Run, SampleElasticity,
-    critical_velocities, damage_rate, elastic, fit_elastic, fit_total_damage, fss, load_runs,
+    critical_velocities, damage_rate, fit_elastic, fit_total_damage, fss, load_runs,
     mass_distribution, mean_mass, order_parameter, total_damage, write_csv,
 };
 
@@ -76,6 +76,12 @@ pub enum Measurement {
     TotalDamage,
     /// B7: compression and contact time of unbroken runs against Hertz.
     Elastic,
+    /// The stop rule's effect: fragments (count, M_max/M_tot, <m>/M_tot) at
+    /// the end of the contact, at --at times and at the end of each run, from
+    /// fragment_history.csv; the breaking rate after the contact in bins of
+    /// --rate-bin. Tables stop_rule_runs.csv, stop_rule_rate.csv, plot
+    /// stop_rule_rate.
+    StopRule,
     /// D1: fiber-bundle avalanche sizes P(Delta) and their exponent, whole loading
     /// and near failure (load-controlled `shatter fbm` runs).
     FbmAvalanches,
@@ -110,6 +116,10 @@ pub struct AnalyzeArgs {
     /// Young's modulus E_s of the sample (Pa) for the Hertz predictions of B7.
     #[arg(long, default_value_t = SampleElasticity::default().youngs_modulus)]
     pub sample_modulus: f64,
+    /// B7 takes the runs whose final damage is at most this (0: only runs
+    /// without any broken beam).
+    #[arg(long, value_name = "D", default_value_t = 1e-3)]
+    pub elastic_max_damage: f64,
     /// Poisson ratio nu_s of the sample for B7.
     #[arg(long, default_value_t = SampleElasticity::default().poisson_ratio)]
     pub sample_poisson: f64,
@@ -150,6 +160,13 @@ pub struct AnalyzeArgs {
     /// A5, A6: width of the bins of the distance r ahead of the tip, in l_p.
     #[arg(long, value_name = "L_P", default_value_t = BendOptions::default().profile_bin)]
     pub profile_bin: f64,
+    /// Stop rule: times (s) at which the fragments are compared with those at
+    /// the end of the contact and at the end of the run.
+    #[arg(long, value_name = "T,…", value_delimiter = ',', default_values_t = [1.0e-4, 2.0e-4])]
+    pub at: Vec<f64>,
+    /// Stop rule: width (s) of the bins of the breaking rate after the contact.
+    #[arg(long, value_name = "S", default_value_t = 1.0e-5)]
+    pub rate_bin: f64,
     /// A6: side of the square cells of the stress map, in l_p.
     #[arg(long, value_name = "L_P", default_value_t = BendOptions::default().map_cell)]
     pub map_cell: f64,
@@ -409,6 +426,50 @@ fn b3(s: &mut Shared, out: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
+fn stop_rule(s: &mut Shared, args: &AnalyzeArgs, out: &Path) -> Result<(), Failure> {
+    println!("The stop rule's effect on the fragments");
+    needs_run_dirs(
+        s.runs,
+        "stop-rule",
+        "fragment_history.csv and timeseries.csv",
+    )?;
+    if !(args.rate_bin.is_finite() && args.rate_bin > 0.0) {
+        return Err(Failure::input(format!(
+            "--rate-bin {} is not allowed: expected a time > 0 in s",
+            args.rate_bin
+        )));
+    }
+    if let Some(t) = args.at.iter().find(|t| !(t.is_finite() && **t > 0.0)) {
+        return Err(Failure::input(format!(
+            "--at {t} is not allowed: expected times > 0 in s"
+        )));
+    }
+    use shatter_analysis::stop_rule::{plot_break_rate, stop_rule};
+    let (rows, rates) = stop_rule(s.runs, &args.at, args.rate_bin).map_err(fail)?;
+    table(out, "stop_rule_runs", &rows)?;
+    table(out, "stop_rule_rate", &rates)?;
+    figure(out, "stop_rule_rate", &plot_break_rate(&rates))?;
+    println!(
+        "  {:>10} {:>8} {:>4} {:>12} {:>10} {:>9} {:>12} {:>12} {:>8}",
+        "R", "v0", "seed", "moment", "t (us)", "fragments", "M_max/M_tot", "<m>/M_tot", "broken"
+    );
+    for r in &rows {
+        println!(
+            "  {:>10} {:>8.1} {:>4} {:>12} {:>10.1} {:>9} {:>12.4} {:>12.5} {:>8}",
+            mm(r.radius),
+            r.velocity,
+            r.seed,
+            r.moment,
+            r.time * 1e6,
+            r.fragments,
+            r.m_max_over_m_tot,
+            r.mean_mass_over_m_tot,
+            r.broken_beams
+        );
+    }
+    Ok(())
+}
+
 fn b4(s: &mut Shared, args: &AnalyzeArgs, out: &Path) -> Result<(), Failure> {
     println!("B4 fragment mass distribution");
     needs_run_dirs(s.runs, "B4", "fragments.csv")?;
@@ -572,12 +633,15 @@ fn b7(s: &mut Shared, args: &AnalyzeArgs, out: &Path) -> Result<(), Failure> {
         youngs_modulus: args.sample_modulus,
         poisson_ratio: args.sample_poisson,
     };
-    let rows = elastic(s.runs, sample);
+    let rows = shatter_analysis::elastic::elastic_below(s.runs, sample, args.elastic_max_damage);
     if rows.is_empty() {
         return Err(fail(AnalysisError::NoData {
             measurement: "B7 elastic",
-            reason: "no run without a broken beam (and with max_compression, last_contact_time)"
-                .into(),
+            reason: format!(
+                "no run with a damage of at most --elastic-max-damage {} (and with \
+                 max_compression, last_contact_time)",
+                args.elastic_max_damage
+            ),
         }));
     }
     let fits = fit_elastic(&rows).map_err(fail)?;
@@ -675,6 +739,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
             b6(s, args, &out, &alphas)
         }
         Elastic => b7(s, args, &out),
+        StopRule => stop_rule(s, args, &out),
         FbmAvalanches | FbmDamage | BendForce | BendDamage | BendBursts | BendCrack
         | BendProfile | BendStress | BendAll => {
             unreachable!("handled before the impact runs are read")
