@@ -69,7 +69,7 @@ use crate::crackling::{
 use crate::error::AnalysisError;
 use crate::fbm::ExponentOptions;
 use crate::heatmap::HeatMap;
-use crate::plot::{Figure, Legend, Panel, Series, short_number};
+use crate::plot::{Figure, Legend, Panel, Series, fit_legend, short_number, value_error};
 use crate::points::{MeanSe, same_value};
 
 /// Settings of the part-A measurements.
@@ -804,6 +804,8 @@ pub const BURST_QUANTITIES: [(&str, &str); 3] = [
 
 /// Form of the fits of f in A3.
 pub const STRETCHED_FORM: &str = "a x^(-tau) exp(-(x/b)^delta), least squares in log space";
+/// Form of the fit of f on the collapsed A3 curve.
+pub const COLLAPSED_FIT_FORM: &str = "f(x) = a x^(-tau) exp(-(x/b)^delta) on the collapsed curve";
 /// Form of the A3 collapse.
 pub const COLLAPSE_FORM: &str =
     "collapse P(x) = mean^beta f(x/mean^alpha) (Houdayer-Hartmann, width errors)";
@@ -1049,7 +1051,7 @@ pub fn bend_bursts(
             sorted.sort_by(|a, b| a.x_scaled.total_cmp(&b.x_scaled));
             out.fits.extend(fit_stretched(
                 &FitContext {
-                    form: "f(x) = a x^(-tau) exp(-(x/b)^delta) on the collapsed curve",
+                    form: COLLAPSED_FIT_FORM,
                     ..ctx.clone()
                 },
                 &sorted.iter().map(|p| p.x_scaled).collect::<Vec<_>>(),
@@ -2004,9 +2006,11 @@ pub fn plot_damage(analysis: &DamageAnalysis) -> Figure {
                 .fits
                 .iter()
                 .find(|f| f.limit == *limit && f.parameter == name)
-                .map(|f| f.value)
+                .map(|f| (f.value, f.error))
         };
-        if let (Some(b), Some(a), Some(mu)) = (get("B"), get("A"), get("mu")) {
+        if let (Some((b, b_err)), Some((a, a_err)), Some((mu, mu_err))) =
+            (get("B"), get("A"), get("mu"))
+        {
             let lo = pts
                 .iter()
                 .map(|p| p.weibull_shape)
@@ -2018,10 +2022,9 @@ pub fn plot_damage(analysis: &DamageAnalysis) -> Figure {
                     (m, b + a * m.powf(-mu))
                 })
                 .collect();
-            let mut c = Series::curve(
-                format!("{limit}: B + A m^-mu, mu = {}", short_number(mu)),
-                line,
-            );
+            let (text, determined) =
+                fit_legend(&[("mu", mu, mu_err)], &[("B", b, b_err), ("A", a, a_err)]);
+            let mut c = Series::fit(format!("{limit}: B + A m^-mu, {text}"), line, determined);
             c.color = Some(crate::plot::palette_rgb(li));
             panel.series.push(c);
         }
@@ -2029,13 +2032,38 @@ pub fn plot_damage(analysis: &DamageAnalysis) -> Figure {
     Figure::single(panel)
 }
 
+/// The parameters of a fit drawn as a curve: those named in its legend, with
+/// their errors, and the others (amplitudes), whose determination is noted.
+struct DrawnFit<'a> {
+    form: &'a str,
+    shown: &'a [&'a str],
+    hidden: &'a [&'a str],
+}
+
+impl<'a> DrawnFit<'a> {
+    /// Legend text (prefixed by `prefix`) and whether the fit is determined
+    /// ([`fit_legend`]); `None` when a parameter is missing.
+    fn legend(&self, fits: &[&FitRow], prefix: &str) -> Option<(String, bool)> {
+        let get = |names: &[&'a str]| -> Option<Vec<(&'a str, f64, f64)>> {
+            names
+                .iter()
+                .map(|&n| parameter_fit(fits, self.form, n).map(|(v, e)| (n, v, e)))
+                .collect()
+        };
+        let (text, determined) = fit_legend(&get(self.shown)?, &get(self.hidden)?);
+        Some((format!("{prefix}{text}"), determined))
+    }
+}
+
 /// Log–log panels of the distributions `quantities` (one series per group)
-/// with the stretched or two-regime fits drawn where present.
+/// with the stretched or two-regime fits (`fit`, evaluated by `curve`) drawn
+/// where present, dashed where not determined.
 fn distribution_panels(
     bins: &[BinRow],
     fits: &[FitRow],
     quantities: &[(&str, &str, &str)],
     groups: &[BendGroup],
+    fit: &DrawnFit,
     curve: &dyn Fn(&[&FitRow], f64) -> Option<f64>,
 ) -> Vec<Panel> {
     let mut panels = Vec::new();
@@ -2080,7 +2108,10 @@ fn distribution_panels(
                 })
                 .collect();
             if !line.is_empty() {
-                let mut c = Series::curve("", line);
+                let (label, determined) = fit
+                    .legend(&params, "fit: ")
+                    .unwrap_or_else(|| ("fit".into(), false));
+                let mut c = Series::fit(label, line, determined);
                 c.color = Some(crate::plot::palette_rgb(gi));
                 panel.series.push(c);
             }
@@ -2091,9 +2122,14 @@ fn distribution_panels(
 }
 
 fn parameter(fits: &[&FitRow], form: &str, name: &str) -> Option<f64> {
+    parameter_fit(fits, form, name).map(|p| p.0)
+}
+
+/// (value, error) of a parameter of a fit, if the value is finite.
+fn parameter_fit(fits: &[&FitRow], form: &str, name: &str) -> Option<(f64, f64)> {
     fits.iter()
         .find(|f| f.form == form && f.parameter == name && f.value.is_finite())
-        .map(|f| f.value)
+        .map(|f| (f.value, f.error))
 }
 
 fn stretched(fits: &[&FitRow], form: &str, x: f64) -> Option<f64> {
@@ -2114,6 +2150,11 @@ pub fn plot_bursts(runs: &[BendRun], analysis: &BurstAnalysis) -> Figure {
                 ("waiting_time", "A3 waiting time", "T / dt"),
             ],
             &groups,
+            &DrawnFit {
+                form: STRETCHED_FORM,
+                shown: &["tau"],
+                hidden: &["a", "b", "delta"],
+            },
             &|f, x| stretched(f, STRETCHED_FORM, x),
         ),
     }
@@ -2136,12 +2177,17 @@ pub fn plot_burst_collapse(analysis: &BurstAnalysis) -> Figure {
             .iter()
             .filter(|f| f.limit == limit && f.quantity == quantity && f.weibull_shape.is_nan())
             .collect();
-        let get = |n| parameter(&fits, COLLAPSE_FORM, n).unwrap_or(f64::NAN);
+        let get = |n| {
+            fits.iter()
+                .find(|f| f.form == COLLAPSE_FORM && f.parameter == n)
+                .map_or((f64::NAN, f64::NAN), |f| (f.value, f.error))
+        };
+        let ((alpha, alpha_err), (beta, beta_err)) = (get("alpha"), get("beta"));
         let mut panel = Panel {
             title: format!(
                 "A3 collapse {quantity}, {limit}: alpha = {}, beta = {}",
-                short_number(get("alpha")),
-                short_number(get("beta"))
+                value_error(alpha, alpha_err),
+                value_error(beta, beta_err)
             ),
             x_label: format!("{quantity} / mean^alpha"),
             y_label: "P / mean^beta".into(),
@@ -2173,7 +2219,7 @@ pub fn plot_burst_collapse(analysis: &BurstAnalysis) -> Figure {
             s.color = Some(crate::plot::palette_rgb(mi));
             panel.series.push(s);
         }
-        let form = "f(x) = a x^(-tau) exp(-(x/b)^delta) on the collapsed curve";
+        let form = COLLAPSED_FIT_FORM;
         let (lo, hi) = pts.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| {
             (lo.min(p.x_scaled), hi.max(p.x_scaled))
         });
@@ -2185,7 +2231,14 @@ pub fn plot_burst_collapse(analysis: &BurstAnalysis) -> Figure {
                 })
                 .collect();
             if !line.is_empty() {
-                panel.series.push(Series::curve("fit of f", line));
+                let (label, determined) = DrawnFit {
+                    form,
+                    shown: &["tau"],
+                    hidden: &["a", "b", "delta"],
+                }
+                .legend(&fits, "fit of f: ")
+                .unwrap_or_else(|| ("fit of f".into(), false));
+                panel.series.push(Series::fit(label, line, determined));
             }
         }
         panels.push(panel);
@@ -2209,6 +2262,11 @@ pub fn plot_crack(runs: &[BendRun], analysis: &CrackAnalysis) -> Figure {
             ("l_nucl", "A4 nucleations near half height", "l_nucl / l_p"),
         ],
         &groups,
+        &DrawnFit {
+            form: TWO_REGIME_FORM,
+            shown: &["gamma"],
+            hidden: &["a", "c", "b"],
+        },
         &two,
     );
     let mut tip = Panel {
@@ -2291,12 +2349,20 @@ pub fn plot_profile(runs: &[BendRun], analysis: &ProfileAnalysis) -> Figure {
             .filter(|f| same_group(&f.limit, f.weibull_shape, g))
             .collect();
         let p = |n| parameter(&fits, PROFILE_FORM, n);
-        if let (Some(a), Some(rho), Some(r0)) = (p("a"), p("rho"), p("r0")) {
-            let mut c = Series::curve(
-                format!("rho = {}, r0 = {}", short_number(rho), short_number(r0)),
+        let drawn = DrawnFit {
+            form: PROFILE_FORM,
+            shown: &["rho", "r0"],
+            hidden: &["a"],
+        };
+        if let (Some(a), Some(rho), Some(r0), Some((label, determined))) =
+            (p("a"), p("rho"), p("r0"), drawn.legend(&fits, ""))
+        {
+            let mut c = Series::fit(
+                label,
                 own.iter()
                     .map(|b| (b.r, a * b.r.powf(-rho) * (-b.r / r0).exp()))
                     .collect(),
+                determined,
             );
             c.color = Some(crate::plot::palette_rgb(gi));
             panel.series.push(c);
@@ -2348,18 +2414,25 @@ pub fn plot_stress(runs: &[BendRun], analysis: &StressAnalysis) -> Figure {
             .filter(|f| same_group(&f.limit, f.weibull_shape, g))
             .collect();
         let p = |n| parameter(&fits, STRESS_FORM, n);
-        if let (Some(a), Some(w), Some(r0), Some(t)) = (p("a"), p("omega"), p("r0"), p("theta")) {
-            let mut c = Series::curve(
-                format!(
-                    "omega = {}, r0 = {}, theta = {}",
-                    short_number(w),
-                    short_number(r0),
-                    short_number(t)
-                ),
+        let drawn = DrawnFit {
+            form: STRESS_FORM,
+            shown: &["omega", "r0", "theta"],
+            hidden: &["a"],
+        };
+        if let (Some(a), Some(w), Some(r0), Some(t), Some((label, determined))) = (
+            p("a"),
+            p("omega"),
+            p("r0"),
+            p("theta"),
+            drawn.legend(&fits, ""),
+        ) {
+            let mut c = Series::fit(
+                label,
                 tensile
                     .iter()
                     .map(|b| (b.r, a * b.r.powf(-w) * (-(b.r / r0).powf(t)).exp()))
                     .collect(),
+                determined,
             );
             c.color = Some(crate::plot::palette_rgb(gi));
             log.series.push(c);

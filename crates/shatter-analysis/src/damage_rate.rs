@@ -14,7 +14,7 @@ use shatter_stats::collapse::{CollapseForm, CollapseOptions, Curve, collapse_wit
 use crate::elastic::power_law;
 use crate::error::AnalysisError;
 use crate::input::{DamageSeries, Run};
-use crate::plot::{Figure, Panel, Series, short_number};
+use crate::plot::{Figure, Panel, Series, fit_label, short_number};
 use crate::points::{MeanSe, group_points, same_value};
 
 /// Options of [`damage_rate`]; `Default`: largest radius, no v_c, automatic Δt.
@@ -334,8 +334,10 @@ pub fn plot_damage_rate(result: &DamageRate) -> Figure {
         .iter()
         .map(|c| Panel {
             title: format!(
-                "B5 collapse {} v_c: xi = {:.3}, eta = {:.3}",
-                c.regime, c.xi, c.eta
+                "B5 collapse {} v_c: {}, {}",
+                c.regime,
+                fit_label("xi", c.xi, c.xi_err),
+                fit_label("eta", c.eta, c.eta_err)
             ),
             x_label: "t v^eta".into(),
             y_label: "v^(-xi) dD/dt".into(),

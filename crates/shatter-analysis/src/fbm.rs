@@ -34,7 +34,7 @@ use shatter_stats::powerlaw::{
 
 use crate::error::AnalysisError;
 use crate::input::{discover, format_error, read_text};
-use crate::plot::{Figure, Legend, Panel, Series};
+use crate::plot::{Figure, Legend, Panel, Series, fit_label, short_number};
 
 /// Exact ELS avalanche exponent over the whole quasi-static loading (D1).
 pub const ELS_EXPONENT: f64 = 2.5;
@@ -592,10 +592,19 @@ pub fn plot_fbm_avalanches(analysis: &AvalancheAnalysis, near_failure: f64) -> F
                 "{} N = {}{}",
                 own[0].sharing.to_uppercase(),
                 own[0].fibers,
-                fit.map_or(String::new(), |f| format!(
-                    ": alpha = {:.3} [{:.3}, {:.3}]",
-                    f.alpha, f.ci_low, f.ci_high
-                ))
+                fit.map_or(String::new(), |f| {
+                    let ci = if f.ci_low.is_finite() && f.ci_high.is_finite() {
+                        format!(
+                            ", {:.0} % CI [{}, {}]",
+                            100.0 * f.ci_level,
+                            short_number(f.ci_low),
+                            short_number(f.ci_high)
+                        )
+                    } else {
+                        String::new()
+                    };
+                    format!(": {}{ci}", fit_label("alpha", f.alpha, f.alpha_err))
+                })
             );
             panel.series.push(Series::points(
                 label,

@@ -10,7 +10,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::error::AnalysisError;
-use crate::plot::{register_font, short_number};
+use crate::plot::{Ticked, register_font};
 
 /// One map: `values[iy * nx + ix]` over the cell `x_edges[ix]..x_edges[ix + 1]`
 /// × `y_edges[iy]..y_edges[iy + 1]`; NaN for an empty cell.
@@ -93,7 +93,7 @@ fn draw_map<DB: DrawingBackend>(
         .margin(12)
         .x_label_area_size(48)
         .y_label_area_size(72)
-        .build_cartesian_2d(x0..x1, y0..y1)
+        .build_cartesian_2d(Ticked::linear(x0, x1), Ticked::linear(y0, y1))
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
@@ -102,10 +102,6 @@ fn draw_map<DB: DrawingBackend>(
         .y_desc(map.y_label.as_str())
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
-        .x_labels(8)
-        .y_labels(5)
-        .x_label_formatter(&|v| short_number(*v))
-        .y_label_formatter(&|v| short_number(*v))
         .draw()
         .map_err(|e| err(&e))?;
     chart
@@ -135,15 +131,13 @@ fn draw_map<DB: DrawingBackend>(
         .margin_bottom(60)
         .margin_right(8)
         .y_label_area_size(80)
-        .build_cartesian_2d(0.0..1.0, -scale..scale)
+        .build_cartesian_2d(0.0..1.0, Ticked::linear(-scale, scale))
         .map_err(|e| err(&e))?;
     bar_chart
         .configure_mesh()
         .disable_mesh()
         .disable_x_axis()
         .label_style(("sans-serif", 13))
-        .y_labels(5)
-        .y_label_formatter(&|v| short_number(*v))
         .draw()
         .map_err(|e| err(&e))?;
     bar_chart

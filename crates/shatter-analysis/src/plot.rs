@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
+use plotters::coord::ranged1d::{KeyPointHint, NoDefaultFormatting, Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use crate::error::AnalysisError;
@@ -41,6 +43,10 @@ pub enum SeriesStyle {
 }
 
 /// One labelled set of (x, y) points.
+///
+/// Build it with a constructor ([`Series::points`], [`Series::line_points`],
+/// [`Series::curve`], [`Series::fit`]) or from [`Series::default`] with
+/// `..Series::default()`, so that fields added later need no change.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
     /// Legend entry (empty: none).
@@ -54,7 +60,28 @@ pub struct Series {
     pub style: SeriesStyle,
     /// Fixed colour (RGB); `None` takes the next colour of the palette.
     pub color: Option<(u8, u8, u8)>,
+    /// The line (of [`SeriesStyle::Line`] and [`SeriesStyle::LinePoints`]) is
+    /// dashed, as is its legend sample: a fit the data do not determine
+    /// ([`Series::fit`]).
+    pub dashed: bool,
 }
+
+impl Default for Series {
+    /// No points, markers, palette colour, solid.
+    fn default() -> Series {
+        Series {
+            label: String::new(),
+            points: Vec::new(),
+            y_errors: Vec::new(),
+            style: SeriesStyle::Points,
+            color: None,
+            dashed: false,
+        }
+    }
+}
+
+/// What a legend says of a fit the data do not determine.
+pub const NOT_DETERMINED: &str = "not determined";
 
 impl Series {
     /// Markers with error bars.
@@ -63,8 +90,7 @@ impl Series {
             label: label.into(),
             points,
             y_errors,
-            style: SeriesStyle::Points,
-            color: None,
+            ..Series::default()
         }
     }
 
@@ -80,16 +106,95 @@ impl Series {
         }
     }
 
-    /// A black line (a fit or a prediction).
+    /// A black line (a prediction, or a fit whose parameters are all
+    /// determined; see [`Series::fit`]).
     pub fn curve(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
         Series {
             label: label.into(),
             points,
-            y_errors: Vec::new(),
             style: SeriesStyle::Line,
             color: Some((0, 0, 0)),
+            ..Series::default()
         }
     }
+
+    /// A black line of a fit: solid when `determined`, otherwise dashed with
+    /// "(not determined)" added to a label that does not say so yet (an empty
+    /// label becomes "fit (not determined)", so that the legend tells).
+    /// `determined` is normally [`all_determined`] of the fit's parameters.
+    pub fn fit(label: impl Into<String>, points: Vec<(f64, f64)>, determined: bool) -> Series {
+        let mut label = label.into();
+        if !determined && !label.contains(NOT_DETERMINED) {
+            label = if label.is_empty() {
+                format!("fit ({NOT_DETERMINED})")
+            } else {
+                format!("{label} (fit {NOT_DETERMINED})")
+            };
+        }
+        Series {
+            dashed: !determined,
+            ..Series::curve(label, points)
+        }
+    }
+}
+
+pub use crate::bend::is_determined;
+
+/// Whether every (value, error) of a fit is determined ([`is_determined`]).
+pub fn all_determined(parameters: &[(f64, f64)]) -> bool {
+    parameters.iter().all(|&(v, e)| is_determined(v, e))
+}
+
+/// A fitted number for a title or legend: "167 ± 5" (the error to one
+/// significant digit, two when it starts with 1 or 2, and the value rounded to
+/// the same place; "(1.23 ± 0.05)e-5" for very small or large values), or, when
+/// the number is not determined ([`is_determined`]), "1.9 ± 4.2 (not
+/// determined)", or "1.9 (not determined)" without a finite error.
+pub fn value_error(value: f64, error: f64) -> String {
+    if !is_determined(value, error) {
+        return if error.is_finite() && value.is_finite() {
+            format!(
+                "{} ± {} ({NOT_DETERMINED})",
+                two_digits(value),
+                two_digits(error)
+            )
+        } else {
+            format!("{} ({NOT_DETERMINED})", two_digits(value))
+        };
+    }
+    if error == 0.0 {
+        return format!("{} ± 0", short_number(value));
+    }
+    // the decimal place of the last digit shown
+    let e10 = error.log10().floor() as i32;
+    let lead = error / 10f64.powi(e10);
+    let place = if lead < 3.0 { e10 - 1 } else { e10 };
+    let magnitude = value.abs().max(error);
+    if (1e-3..1e5).contains(&magnitude) {
+        let decimals = (-place).max(0) as usize;
+        let unit = 10f64.powi(place);
+        let (v, e) = if place > 0 {
+            ((value / unit).round() * unit, (error / unit).round() * unit)
+        } else {
+            (value, error)
+        };
+        format!("{v:.decimals$} ± {e:.decimals$}")
+    } else {
+        let exp = magnitude.log10().floor() as i32;
+        let scale = 10f64.powi(exp);
+        let decimals = (exp - place).max(0) as usize;
+        format!(
+            "({:.decimals$} ± {:.decimals$})e{exp}",
+            value / scale,
+            error / scale
+        )
+    }
+}
+
+/// "name = [`value_error`]", e.g. "alpha = 1.52 ± 0.03" or "tau = 1.9 (not
+/// determined)".
+pub fn fit_label(name: &str, value: f64, error: f64) -> String {
+    format!("{name} = {}", value_error(value, error))
 }
 
 /// Corner of the legend box.
@@ -143,6 +248,10 @@ impl Figure {
 
 const PANEL_SIZE: (u32, u32) = (720, 540);
 
+/// Dash and gap of a dashed line, pixels.
+const DASH: i32 = 8;
+const GAP: i32 = 6;
+
 fn drawable(v: f64, log: bool) -> bool {
     v.is_finite() && (!log || v > 0.0)
 }
@@ -185,15 +294,234 @@ pub(crate) fn short_number(v: f64) -> String {
         let s = s.trim_end_matches('0').trim_end_matches('.');
         s.to_string()
     } else {
-        let s = format!("{v:.2e}");
-        // 1.00e-5 → 1e-5
-        match s.split_once('e') {
-            Some((m, e)) => {
-                let m = m.trim_end_matches('0').trim_end_matches('.');
-                format!("{m}e{e}")
-            }
-            None => s,
+        scientific(v, 2)
+    }
+}
+
+/// `v` as m e k with `decimals` decimals of m, trailing zeros dropped
+/// (1.00e-5 → 1e-5).
+fn scientific(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$e}");
+    match s.split_once('e') {
+        Some((m, e)) if m.contains('.') => {
+            let m = m.trim_end_matches('0').trim_end_matches('.');
+            format!("{m}e{e}")
         }
+        _ => s,
+    }
+}
+
+/// A number to two significant digits (an undetermined fitted value and its
+/// error: more digits would claim a precision it has not).
+fn two_digits(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if (1e-3..1e5).contains(&a) {
+        let decimals = (1 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        scientific(v, 1)
+    }
+}
+
+/// Legend text of a fit, and whether the fit is determined (every parameter
+/// [`is_determined`]): the `shown` (name, value, error) as [`fit_label`]s
+/// joined by ", ", then "; A, c not determined" naming those of `hidden`
+/// (amplitudes and the like, not worth a number) that are not determined.
+/// With [`Series::fit`]: `let (text, ok) = fit_legend(..); Series::fit(text, line, ok)`.
+pub fn fit_legend(shown: &[(&str, f64, f64)], hidden: &[(&str, f64, f64)]) -> (String, bool) {
+    let mut text = shown
+        .iter()
+        .map(|&(n, v, e)| fit_label(n, v, e))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let bad: Vec<&str> = hidden
+        .iter()
+        .filter(|&&(_, v, e)| !is_determined(v, e))
+        .map(|&(n, _, _)| n)
+        .collect();
+    if !bad.is_empty() {
+        if !text.is_empty() {
+            text.push_str("; ");
+        }
+        text.push_str(&format!("{} {NOT_DETERMINED}", bad.join(", ")));
+    }
+    let determined = shown
+        .iter()
+        .chain(hidden)
+        .all(|&(_, v, e)| is_determined(v, e));
+    (text, determined)
+}
+
+/// The labelled (major) and unlabelled (minor) ticks of one axis.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Ticks {
+    /// Positions and labels, increasing; at least two for any axis range of
+    /// positive width ([`axis_ticks`]).
+    pub major: Vec<(f64, String)>,
+    /// Positions of the light grid lines.
+    pub minor: Vec<f64>,
+}
+
+impl Ticks {
+    /// The label of the major tick nearest to `v` (plotters asks by value).
+    fn label(&self, v: f64) -> String {
+        self.major
+            .iter()
+            .min_by(|a, b| (a.0 - v).abs().total_cmp(&(b.0 - v).abs()))
+            .map_or_else(|| short_number(v), |t| t.1.clone())
+    }
+}
+
+/// The step of 1, 2 or 5 × 10^exponent nearest (in ratio) to `span / target`:
+/// (mantissa, exponent). It is at most 1.6 `span / target`, so that a range of
+/// `span` holds at least three multiples of it for `target` 5.
+fn nice_step(span: f64, target: f64) -> (f64, i32) {
+    let raw = span / target;
+    let mut exponent = raw.log10().floor() as i32;
+    let m = raw / 10f64.powi(exponent);
+    let mantissa = if m < 2f64.sqrt() {
+        1.0
+    } else if m < 10f64.sqrt() {
+        2.0
+    } else if m < 50f64.sqrt() {
+        5.0
+    } else {
+        exponent += 1;
+        1.0
+    };
+    (mantissa, exponent)
+}
+
+/// The multiples of `step` in [lo, hi] (a relative tolerance of 1e-9 at the ends).
+fn multiples(lo: f64, hi: f64, step: f64) -> Vec<f64> {
+    let tol = 1e-9;
+    let first = (lo / step - tol).ceil() as i64;
+    let last = (hi / step + tol).floor() as i64;
+    (first..=last)
+        .map(|k| {
+            let v = k as f64 * step;
+            if k == 0 { 0.0 } else { v }
+        })
+        .collect()
+}
+
+/// Linear ticks: three to nine (about five) labelled multiples of 1, 2 or 5 × 10^k, labels
+/// with the decimals the step needs (scientific notation below 1e-3 or from
+/// 1e5 on), and four or five minor ticks between labels.
+fn linear_ticks(lo: f64, hi: f64, target: f64) -> Ticks {
+    let (mut mantissa, mut exponent) = nice_step(hi - lo, target);
+    let mut step = mantissa * 10f64.powi(exponent);
+    let mut values = multiples(lo, hi, step);
+    // nice_step leaves three multiples in the range; rounding aside
+    while values.len() < 2 {
+        (mantissa, exponent) = match mantissa {
+            5.0 => (2.0, exponent),
+            2.0 => (1.0, exponent),
+            _ => (5.0, exponent - 1),
+        };
+        step = mantissa * 10f64.powi(exponent);
+        values = multiples(lo, hi, step);
+    }
+    let largest = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let decimals = (-exponent).max(0) as usize;
+    let fixed = (1e-3..1e5).contains(&largest) && decimals <= 6;
+    let label = |v: f64| -> String {
+        if fixed {
+            format!("{v:.decimals$}")
+        } else if v == 0.0 {
+            "0".into()
+        } else {
+            let e = v.abs().log10().floor() as i32;
+            scientific(v, (e - exponent).max(0) as usize)
+        }
+    };
+    let minor_step = step / if mantissa == 2.0 { 4.0 } else { 5.0 };
+    Ticks {
+        major: values.iter().map(|&v| (v, label(v))).collect(),
+        minor: multiples(lo, hi, minor_step),
+    }
+}
+
+/// m × 10^d in [lo, hi] for the mantissas `mantissas`, increasing.
+fn mantissa_ticks(lo: f64, hi: f64, mantissas: &[f64]) -> Vec<f64> {
+    let (d0, d1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    (d0..=d1)
+        .flat_map(|d| mantissas.iter().map(move |m| m * 10f64.powi(d)))
+        .filter(|&v| v >= lo * (1.0 - 1e-9) && v <= hi * (1.0 + 1e-9))
+        .collect()
+}
+
+/// The ticks of an axis over [lo, hi] (lo < hi; on a logarithmic axis 0 < lo):
+///
+/// * linear: multiples of 1, 2 or 5 × 10^k, three to nine of them, with the
+///   decimals the step needs (m e k below 1e-3 and from 1e5 on);
+/// * logarithmic over two or more decades: the decades (every second or more
+///   when there are over eight), with 2…9 × 10^k as minor ticks;
+/// * logarithmic over less: 1, 2, 5 × 10^k when that gives three or more
+///   labels, else 1…9 × 10^k, else (a range of less than about a factor 1.5)
+///   linear ticks; labels plain (0.002, 50) when all lie in [1e-3, 1e4),
+///   else all as m e k (1e-4, 2e-4).
+///
+/// There are always at least two labelled ticks (for lo < hi), distinct.
+pub fn axis_ticks(lo: f64, hi: f64, log: bool) -> Ticks {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) || (log && lo <= 0.0) {
+        return Ticks::default();
+    }
+    if !log {
+        return linear_ticks(lo, hi, 5.0);
+    }
+    let decades = mantissa_ticks(lo, hi, &[1.0]);
+    let one_to_nine = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
+    let (major, minor): (Vec<f64>, Vec<f64>) = if decades.len() >= 2 {
+        let stride = decades.len().div_ceil(8);
+        let mut minor: Vec<f64> = decades
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % stride != 0)
+            .map(|(_, &v)| v)
+            .collect();
+        if decades.len() <= 12 {
+            minor.extend(mantissa_ticks(lo, hi, &one_to_nine[1..]));
+        }
+        (decades.into_iter().step_by(stride).collect(), minor)
+    } else {
+        let one_two_five = mantissa_ticks(lo, hi, &[1.0, 2.0, 5.0]);
+        let all = mantissa_ticks(lo, hi, &one_to_nine);
+        if one_two_five.len() >= 3 {
+            let minor = all
+                .into_iter()
+                .filter(|v| !one_two_five.contains(v))
+                .collect();
+            (one_two_five, minor)
+        } else if all.len() >= 3 {
+            (all, Vec::new())
+        } else {
+            return linear_ticks(lo, hi, 5.0);
+        }
+    };
+    // one notation per axis: plain within [1e-3, 1e4), else m e k throughout
+    let plain = major.iter().all(|v| (1e-3..1e4).contains(v));
+    Ticks {
+        major: major
+            .into_iter()
+            .map(|v| {
+                let text = if plain {
+                    short_number(v)
+                } else {
+                    scientific(v, 0)
+                };
+                (v, text)
+            })
+            .collect(),
+        minor,
     }
 }
 
@@ -217,19 +545,77 @@ fn palette(i: usize) -> RGBColor {
     RGBColor(r, g, b)
 }
 
+/// An axis (linear or logarithmic, `R`) with the ticks of [`axis_ticks`]:
+/// plotters draws and labels exactly these.
+pub(crate) struct Ticked<R> {
+    inner: R,
+    major: Vec<f64>,
+    ticks: Ticks,
+}
+
+impl Ticked<RangedCoordf64> {
+    /// A linear axis over [lo, hi] with its [`axis_ticks`].
+    pub(crate) fn linear(lo: f64, hi: f64) -> Ticked<RangedCoordf64> {
+        Ticked::new(RangedCoordf64::from(lo..hi), axis_ticks(lo, hi, false))
+    }
+}
+
+impl<R: Ranged<ValueType = f64>> Ticked<R> {
+    fn new(inner: R, ticks: Ticks) -> Ticked<R> {
+        Ticked {
+            inner,
+            major: ticks.major.iter().map(|t| t.0).collect(),
+            ticks,
+        }
+    }
+}
+
+impl<R: Ranged<ValueType = f64>> Ranged for Ticked<R> {
+    type FormatOption = NoDefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            self.ticks.minor.clone()
+        } else {
+            self.major.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+
+    fn axis_pixel_range(&self, limit: (i32, i32)) -> std::ops::Range<i32> {
+        self.inner.axis_pixel_range(limit)
+    }
+}
+
+impl<R: Ranged<ValueType = f64>> ValueFormatter<f64> for Ticked<R> {
+    fn format(value: &f64) -> String {
+        short_number(*value)
+    }
+
+    fn format_ext(&self, value: &f64) -> String {
+        self.ticks.label(*value)
+    }
+}
+
 fn draw_panel<DB, X, Y>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
-    x_spec: X,
-    y_spec: Y,
+    x_spec: Ticked<X>,
+    y_spec: Ticked<Y>,
     y_floor: f64,
 ) -> Result<(), String>
 where
     DB: DrawingBackend,
-    X: AsRangedCoord<Value = f64>,
-    Y: AsRangedCoord<Value = f64>,
-    X::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
-    Y::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
 {
     let err = |e: &dyn std::fmt::Display| e.to_string();
     let mut chart = ChartBuilder::on(area)
@@ -245,11 +631,7 @@ where
         .y_desc(panel.y_label.as_str())
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
-        // few labels: on log axes plotters would label every minor line
-        .x_labels(6)
-        .y_labels(6)
-        .x_label_formatter(&|v| short_number(*v))
-        .y_label_formatter(&|v| short_number(*v))
+        // the ticks and labels are those of axis_ticks (Ticked)
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| err(&e))?;
@@ -282,13 +664,21 @@ where
             } else {
                 1
             };
-            let drawn = chart
-                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(width)))
-                .map_err(|e| err(&e))?;
+            let style = color.stroke_width(width);
+            let drawn = if series.dashed {
+                chart.draw_series(DashedLineSeries::new(pts.clone(), DASH, GAP, style))
+            } else {
+                chart.draw_series(LineSeries::new(pts.clone(), style))
+            }
+            .map_err(|e| err(&e))?;
             if !series.label.is_empty() && !markers {
                 any_label = true;
+                let dashed = series.dashed;
                 drawn.label(series.label.as_str()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], legend_color.stroke_width(2))
+                    let style = legend_color.stroke_width(2);
+                    // a dashed sample is two dashes, a solid one a stroke
+                    let (dash, gap) = if dashed { (8, 4) } else { (21, 0) };
+                    DashedPathElement::new(vec![(x, y), (x + 20, y)], dash, gap, style)
                 });
             }
         }
@@ -368,13 +758,16 @@ fn draw_figure<DB: DrawingBackend>(
                 .map_err(|e| e.to_string())?;
             continue;
         };
+        let xt = axis_ticks(x0, x1, panel.x_log);
+        let yt = axis_ticks(y0, y1, panel.y_log);
+        let linear = |a: f64, b: f64, t: Ticks| Ticked::new(RangedCoordf64::from(a..b), t);
+        let log =
+            |a: f64, b: f64, t: Ticks| Ticked::<LogCoord<f64>>::new((a..b).log_scale().into(), t);
         match (panel.x_log, panel.y_log) {
-            (false, false) => draw_panel(area, panel, x0..x1, y0..y1, y0)?,
-            (true, false) => draw_panel(area, panel, (x0..x1).log_scale(), y0..y1, y0)?,
-            (false, true) => draw_panel(area, panel, x0..x1, (y0..y1).log_scale(), y0)?,
-            (true, true) => {
-                draw_panel(area, panel, (x0..x1).log_scale(), (y0..y1).log_scale(), y0)?
-            }
+            (false, false) => draw_panel(area, panel, linear(x0, x1, xt), linear(y0, y1, yt), y0)?,
+            (true, false) => draw_panel(area, panel, log(x0, x1, xt), linear(y0, y1, yt), y0)?,
+            (false, true) => draw_panel(area, panel, linear(x0, x1, xt), log(y0, y1, yt), y0)?,
+            (true, true) => draw_panel(area, panel, log(x0, x1, xt), log(y0, y1, yt), y0)?,
         }
     }
     root.present().map_err(|e| e.to_string())

@@ -8,7 +8,7 @@ use crate::elastic::power_law;
 use crate::input::Run;
 use crate::mean_mass::{CriticalVelocity, vc_of};
 use crate::order_parameter::radius_label;
-use crate::plot::{Figure, Legend, Panel, Series};
+use crate::plot::{Figure, Legend, Panel, Series, fit_legend};
 use crate::points::{MeanSe, by_radius, group_points};
 
 /// One point (R, v₀) of B6.
@@ -171,13 +171,17 @@ pub fn plot_total_damage(rows: &[TotalDamageRow], fits: &[TotalDamageFit]) -> Fi
             .iter()
             .map(|&x| (x, f.prefactor * x.powf(f.alpha)))
             .collect();
-        let label = format!("{} v_c: alpha = {:.3}", f.regime, f.alpha);
+        let (text, determined) = fit_legend(
+            &[("alpha", f.alpha, f.alpha_err)],
+            &[("prefactor", f.prefactor, f.prefactor_err)],
+        );
+        let label = format!("{} v_c: {text}", f.regime);
         let panel = if f.regime == "below" {
             &mut below
         } else {
             &mut above
         };
-        panel.series.push(Series::curve(label, line));
+        panel.series.push(Series::fit(label, line, determined));
     }
     let mut panels = vec![below];
     if !above.series.is_empty() {
