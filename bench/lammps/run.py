@@ -98,12 +98,10 @@ def lammps_variables(a, sample):
     l = sample["mean_bond_length"]
     e, g = a.beam_youngs_modulus, a.beam_shear_modulus
     theta_th = math.radians(a.bend_threshold_deg)
-    # Plate: shatter's 1/E* = (1-nu_p^2)/E_p + (1-nu_w^2)/E_w; LAMMPS's wall uses
-    # E_eff = E/(2(1-nu^2)) with the E, nu given to the fix, so give it E = 2(1-nu_p^2) E*.
-    e_star_wall = 1.0 / (
-        (1.0 - a.particle_poisson_ratio**2) / a.particle_youngs_modulus
-        + (1.0 - a.plate_poisson_ratio**2) / a.plate_youngs_modulus
-    )
+    # Plate: shatter's wall contact has its own effective modulus E*_w
+    # (plate.contact_modulus); LAMMPS's wall uses E_eff = E/(2(1-nu^2)) with the
+    # E, nu given to the fix, so give it E = 2(1-nu_p^2) E*_w.
+    e_star_wall = a.plate_contact_modulus
     ew = 2.0 * (1.0 - a.particle_poisson_ratio**2) * e_star_wall
     huge = 1.0e30
     v = {
@@ -223,8 +221,7 @@ def main():
     g.add_argument("--friction-coefficient", type=float, default=1.0)
     g.add_argument("--normal-damping", type=float, default=0.25)
     g.add_argument("--tangential-damping", type=float, default=0.05)
-    g.add_argument("--plate-youngs-modulus", type=float, default=70.0e9)
-    g.add_argument("--plate-poisson-ratio", type=float, default=0.3)
+    g.add_argument("--plate-contact-modulus", type=float, default=2.0e11)
     g.add_argument("--plate-normal-damping", type=float, default=0.25)
     a = ap.parse_args()
     if a.steps < 1:

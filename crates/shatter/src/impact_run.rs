@@ -346,6 +346,9 @@ pub fn execute(
         u64::MAX
     };
     let mut history = CsvTable::create(&dir.path("fragment_history.csv"), FRAGMENT_HISTORY_HEADER)?;
+    if fragment_every != u64::MAX {
+        fragment_history_row(&impact, &mut history)?;
+    }
 
     let progress = Progress::new(quiet, cfg.run.max_time, "impact");
     let loop_start = Instant::now();

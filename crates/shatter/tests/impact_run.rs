@@ -144,6 +144,40 @@ fn default_run_directory_is_consistent_and_reproducible() {
     let last_broken = *series.column("broken_beams").last().unwrap();
     assert_eq!(last_broken, broken as f64, "last row's broken_beams");
 
+    // the hard plate of the default does not cushion: every particle stays
+    // within 0.2 of its radius of the plate (docs/model.md §3.2.2), no warning
+    let overlap = s["max_plate_overlap_over_radius"]
+        .as_f64()
+        .expect("overlap");
+    assert!(
+        overlap > 0.0 && overlap <= 0.2,
+        "max plate overlap {overlap} r"
+    );
+    assert_eq!(s["warnings"], serde_json::json!([]), "warnings");
+
+    // the fragment history starts with the intact sample and ends with the
+    // fragments of fragments.csv
+    let history = Table::read(&run.join("fragment_history.csv"));
+    assert_eq!(history.column("step")[0], 0.0);
+    assert_eq!(history.column("fragments")[0], 1.0);
+    assert_eq!(history.column("m_max_over_m_tot")[0], 1.0);
+    assert_eq!(
+        *history.column("fragments").last().unwrap(),
+        s["fragments"].as_f64().unwrap()
+    );
+    assert_eq!(
+        *history.column("m_max_over_m_tot").last().unwrap(),
+        s["m_max_over_m_tot"].as_f64().unwrap()
+    );
+    assert_eq!(
+        *history.column("mean_mass_over_m_tot").last().unwrap(),
+        s["mean_mass_over_m_tot"].as_f64().unwrap()
+    );
+    assert_eq!(
+        *history.column("step").last().unwrap(),
+        s["steps"].as_f64().unwrap()
+    );
+
     let again = scratch.path("again");
     let config = run.join("config.toml").display().to_string();
     impact(&scratch.0, &again, &["--config", &config]);
@@ -293,4 +327,48 @@ fn unstable_run_exits_1_and_names_run_dt() {
         stderr.starts_with("error: ") && stderr.contains("unstable") && stderr.contains("run.dt"),
         "stderr {stderr}"
     );
+}
+
+/// A plate contact as soft as the particles' (the source's E* from the moduli,
+/// ≈ 3 GPa) lets the bottom particles sink into the plate: the run records the
+/// largest overlap over the radius, warns on the terminal and in the summary,
+/// and still finishes (exit 0).
+#[test]
+fn a_soft_plate_contact_is_reported() {
+    let scratch = Scratch::new("soft-plate");
+    let run = scratch.path("run");
+    let out = run.display().to_string();
+    let output = shatter(
+        &scratch.0,
+        &[
+            "impact",
+            "--quiet",
+            "--out",
+            &out,
+            "--set",
+            "sample.radius=1.5e-3",
+            "--set",
+            "sample.cache_packings=false",
+            "--set",
+            "impact.velocity=300",
+            "--set",
+            "plate.contact_modulus=3e9",
+            "--set",
+            "run.max_time=1e-5",
+            "--set",
+            "output.snapshot_interval=0",
+        ],
+    );
+    assert_eq!(output.status.code(), Some(0));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("warning") && stderr.contains("plate.contact_modulus"),
+        "stderr: {stderr}"
+    );
+    let s = summary(&run);
+    let overlap = s["max_plate_overlap_over_radius"].as_f64().unwrap();
+    assert!(overlap > 0.2, "overlap {overlap}");
+    let warnings = s["warnings"].as_array().expect("warnings is a list");
+    assert_eq!(warnings.len(), 1);
+    assert!(warnings[0].as_str().unwrap().contains("plate overlap"));
 }
