@@ -2008,9 +2008,7 @@ pub fn plot_damage(analysis: &DamageAnalysis) -> Figure {
                 .find(|f| f.limit == *limit && f.parameter == name)
                 .map(|f| (f.value, f.error))
         };
-        if let (Some((b, b_err)), Some((a, a_err)), Some((mu, mu_err))) =
-            (get("B"), get("A"), get("mu"))
-        {
+        if let (Some((b, _)), Some((a, _)), Some((mu, mu_err))) = (get("B"), get("A"), get("mu")) {
             let lo = pts
                 .iter()
                 .map(|p| p.weibull_shape)
@@ -2022,8 +2020,7 @@ pub fn plot_damage(analysis: &DamageAnalysis) -> Figure {
                     (m, b + a * m.powf(-mu))
                 })
                 .collect();
-            let (text, determined) =
-                fit_legend(&[("mu", mu, mu_err)], &[("B", b, b_err), ("A", a, a_err)]);
+            let (text, determined) = fit_legend(&[("mu", mu, mu_err)]);
             let mut c = Series::fit(format!("{limit}: B + A m^-mu, {text}"), line, determined);
             c.color = Some(crate::plot::palette_rgb(li));
             panel.series.push(c);
@@ -2032,12 +2029,11 @@ pub fn plot_damage(analysis: &DamageAnalysis) -> Figure {
     Figure::single(panel)
 }
 
-/// The parameters of a fit drawn as a curve: those named in its legend, with
-/// their errors, and the others (amplitudes), whose determination is noted.
+/// The parameters of a fit drawn as a curve that its legend reports (with
+/// their errors; they decide whether the curve is drawn as determined).
 struct DrawnFit<'a> {
     form: &'a str,
     shown: &'a [&'a str],
-    hidden: &'a [&'a str],
 }
 
 impl<'a> DrawnFit<'a> {
@@ -2050,7 +2046,7 @@ impl<'a> DrawnFit<'a> {
                 .map(|&n| parameter_fit(fits, self.form, n).map(|(v, e)| (n, v, e)))
                 .collect()
         };
-        let (text, determined) = fit_legend(&get(self.shown)?, &get(self.hidden)?);
+        let (text, determined) = fit_legend(&get(self.shown)?);
         Some((format!("{prefix}{text}"), determined))
     }
 }
@@ -2153,7 +2149,6 @@ pub fn plot_bursts(runs: &[BendRun], analysis: &BurstAnalysis) -> Figure {
             &DrawnFit {
                 form: STRETCHED_FORM,
                 shown: &["tau"],
-                hidden: &["a", "b", "delta"],
             },
             &|f, x| stretched(f, STRETCHED_FORM, x),
         ),
@@ -2234,7 +2229,6 @@ pub fn plot_burst_collapse(analysis: &BurstAnalysis) -> Figure {
                 let (label, determined) = DrawnFit {
                     form,
                     shown: &["tau"],
-                    hidden: &["a", "b", "delta"],
                 }
                 .legend(&fits, "fit of f: ")
                 .unwrap_or_else(|| ("fit of f".into(), false));
@@ -2265,7 +2259,6 @@ pub fn plot_crack(runs: &[BendRun], analysis: &CrackAnalysis) -> Figure {
         &DrawnFit {
             form: TWO_REGIME_FORM,
             shown: &["gamma"],
-            hidden: &["a", "c", "b"],
         },
         &two,
     );
@@ -2352,7 +2345,6 @@ pub fn plot_profile(runs: &[BendRun], analysis: &ProfileAnalysis) -> Figure {
         let drawn = DrawnFit {
             form: PROFILE_FORM,
             shown: &["rho", "r0"],
-            hidden: &["a"],
         };
         if let (Some(a), Some(rho), Some(r0), Some((label, determined))) =
             (p("a"), p("rho"), p("r0"), drawn.legend(&fits, ""))
@@ -2417,7 +2409,6 @@ pub fn plot_stress(runs: &[BendRun], analysis: &StressAnalysis) -> Figure {
         let drawn = DrawnFit {
             form: STRESS_FORM,
             shown: &["omega", "r0", "theta"],
-            hidden: &["a"],
         };
         if let (Some(a), Some(w), Some(r0), Some(t), Some((label, determined))) = (
             p("a"),

@@ -307,13 +307,10 @@ pub fn plot_vc_fit(vcs: &[CriticalVelocity], analysis: &FssAnalysis) -> Figure {
                 (r, f.v_c_inf.0 + f.amplitude.0 * r.powf(-1.0 / f.nu.0))
             })
             .collect();
-        let (text, determined) = crate::plot::fit_legend(
-            &[
-                ("v_c(inf)", f.v_c_inf.0, f.v_c_inf.1),
-                ("nu", f.nu.0, f.nu.1),
-            ],
-            &[("A", f.amplitude.0, f.amplitude.1)],
-        );
+        let (text, determined) = crate::plot::fit_legend(&[
+            ("v_c(inf)", f.v_c_inf.0, f.v_c_inf.1),
+            ("nu", f.nu.0, f.nu.1),
+        ]);
         panel
             .series
             .push(Series::fit(format!("fit: {text}"), curve, determined));

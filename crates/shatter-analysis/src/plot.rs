@@ -331,32 +331,20 @@ fn two_digits(v: f64) -> String {
     }
 }
 
-/// Legend text of a fit, and whether the fit is determined (every parameter
-/// [`is_determined`]): the `shown` (name, value, error) as [`fit_label`]s
-/// joined by ", ", then "; A, c not determined" naming those of `hidden`
-/// (amplitudes and the like, not worth a number) that are not determined.
+/// Legend text of a fit, and whether the fit is determined: the reported
+/// (name, value, error) as [`fit_label`]s joined by ", ", and whether every one
+/// of them [`is_determined`]. Only the parameters a fit reports decide: an
+/// amplitude or offset (a prefactor at x = 1 far from the data, an offset
+/// consistent with zero) can have an error above its magnitude while the curve
+/// is well determined.
 /// With [`Series::fit`]: `let (text, ok) = fit_legend(..); Series::fit(text, line, ok)`.
-pub fn fit_legend(shown: &[(&str, f64, f64)], hidden: &[(&str, f64, f64)]) -> (String, bool) {
-    let mut text = shown
+pub fn fit_legend(reported: &[(&str, f64, f64)]) -> (String, bool) {
+    let text = reported
         .iter()
         .map(|&(n, v, e)| fit_label(n, v, e))
         .collect::<Vec<_>>()
         .join(", ");
-    let bad: Vec<&str> = hidden
-        .iter()
-        .filter(|&&(_, v, e)| !is_determined(v, e))
-        .map(|&(n, _, _)| n)
-        .collect();
-    if !bad.is_empty() {
-        if !text.is_empty() {
-            text.push_str("; ");
-        }
-        text.push_str(&format!("{} {NOT_DETERMINED}", bad.join(", ")));
-    }
-    let determined = shown
-        .iter()
-        .chain(hidden)
-        .all(|&(_, v, e)| is_determined(v, e));
+    let determined = reported.iter().all(|&(_, v, e)| is_determined(v, e));
     (text, determined)
 }
 

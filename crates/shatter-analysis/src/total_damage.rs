@@ -171,10 +171,7 @@ pub fn plot_total_damage(rows: &[TotalDamageRow], fits: &[TotalDamageFit]) -> Fi
             .iter()
             .map(|&x| (x, f.prefactor * x.powf(f.alpha)))
             .collect();
-        let (text, determined) = fit_legend(
-            &[("alpha", f.alpha, f.alpha_err)],
-            &[("prefactor", f.prefactor, f.prefactor_err)],
-        );
+        let (text, determined) = fit_legend(&[("alpha", f.alpha, f.alpha_err)]);
         let label = format!("{} v_c: {text}", f.regime);
         let panel = if f.regime == "below" {
             &mut below

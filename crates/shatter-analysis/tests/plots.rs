@@ -307,10 +307,10 @@ fn fitted_numbers_carry_their_errors() {
     assert_eq!(value_error(1e20, 1e25), "1e20 ± 1e25 (not determined)");
     assert_eq!(value_error(1.5012, 15.0117), "1.5 ± 15 (not determined)");
     assert_eq!(value_error(-0.0123, 0.5), "-0.012 ± 0.5 (not determined)");
-    let (text, ok) = fit_legend(&[("mu", 0.5, 0.1)], &[("B", 0.01, 0.2), ("A", 1.0, 0.1)]);
-    assert_eq!(text, "mu = 0.50 ± 0.10; B not determined");
+    let (text, ok) = fit_legend(&[("v_c(inf)", 144.19, 3.1), ("nu", 0.5, 0.7)]);
+    assert_eq!(text, "v_c(inf) = 144 ± 3, nu = 0.5 ± 0.7 (not determined)");
     assert!(!ok);
-    let (text, ok) = fit_legend(&[("mu", 0.5, 0.1)], &[("A", 1.0, 0.1)]);
+    let (text, ok) = fit_legend(&[("mu", 0.5, 0.1)]);
     assert_eq!(text, "mu = 0.50 ± 0.10");
     assert!(ok);
 }
@@ -733,7 +733,8 @@ fn bend_plots() {
             .collect(),
     };
     render(&plot_force(&runs, &force), "a1");
-    // A2: m = 2 … 8, less than a decade; B not determined
+    // A2: m = 2 … 8, less than a decade; mu not determined (B, an offset
+    // consistent with zero, does not count)
     let damage = DamageAnalysis {
         points: [2.0, 3.0, 4.0, 6.0, 8.0]
             .iter()
@@ -746,43 +747,24 @@ fn bend_plots() {
                 damage_err: 0.01,
             })
             .collect(),
-        fits: vec![
-            fit_row(
-                "stretching",
-                f64::NAN,
-                "damage",
-                DAMAGE_FORM,
-                "B",
-                0.01,
-                0.05,
-            ),
-            fit_row(
-                "stretching",
-                f64::NAN,
-                "damage",
-                DAMAGE_FORM,
-                "A",
-                0.5,
-                0.02,
-            ),
-            fit_row(
-                "stretching",
-                f64::NAN,
-                "damage",
-                DAMAGE_FORM,
-                "mu",
-                0.7,
-                0.05,
-            ),
-        ],
+        fits: [("B", 0.01, 0.05), ("A", 0.5, 0.02), ("mu", 0.7, 0.9)]
+            .iter()
+            .map(|&(p, v, e)| fit_row("stretching", f64::NAN, "damage", DAMAGE_FORM, p, v, e))
+            .collect(),
     };
     let svg = render(&plot_damage(&damage), "a2");
     let text = all_text(&svg);
-    assert!(
-        text.contains("mu = 0.70 ± 0.05; B not determined"),
-        "{text}"
-    );
+    assert!(text.contains("mu = 0.7 ± 0.9 (not determined)"), "{text}");
     assert!(polylines(&svg, "#0072B2", 2) >= 12, "not dashed");
+    let mut determined = damage.clone();
+    determined.fits[2].error = 0.05;
+    let svg = render(&plot_damage(&determined), "a2_determined");
+    assert!(all_text(&svg).contains("mu = 0.70 ± 0.05"));
+    assert_eq!(
+        polylines(&svg, "#0072B2", 2),
+        2,
+        "a solid line and its sample"
+    );
     // A3: the stretched fits, tau determined for one group and not the other
     let groups = [("stretching", 2.0, 0.05), ("bending", 4.0, 3.0)];
     let mut bins = Vec::new();
