@@ -160,7 +160,8 @@ pub fn stop_rule(
             });
         }
         let last = *t.last().unwrap_or(&end);
-        let bins = (((last - end) / bin).floor().max(0.0)) as usize;
+        // whole bins only; the 1e-9 absorbs the round-off of times like 7e-5 − 3e-5
+        let bins = (((last - end) / bin + 1e-9).floor().max(0.0)) as usize;
         rates_per_run.push(
             (0..bins)
                 .map(|k| {
@@ -172,19 +173,10 @@ pub fn stop_rule(
     }
     let mut rates = Vec::new();
     for p in group_points(runs) {
-        let bins = p
-            .runs
-            .iter()
-            .map(|&i| rates_per_run[i].len())
-            .min()
-            .unwrap_or(0);
+        let per_run: Vec<&Vec<f64>> = p.runs.iter().map(|&i| &rates_per_run[i]).collect();
+        let bins = per_run.iter().map(|r| r.len()).min().unwrap_or(0);
         for k in 0..bins {
-            let s = MeanSe::of(
-                &p.runs
-                    .iter()
-                    .map(|&i| rates_per_run[i][k])
-                    .collect::<Vec<_>>(),
-            );
+            let s = MeanSe::of(&per_run.iter().map(|r| r[k]).collect::<Vec<_>>());
             rates.push(BreakRateRow {
                 source: p.source.clone(),
                 radius: p.radius,

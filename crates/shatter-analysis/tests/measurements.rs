@@ -355,3 +355,70 @@ fn critical_velocity_estimator_on_noisy_synthetic_curves() {
     let quoted = (mean_boot * mean_boot + 2.5 * 2.5).sqrt();
     assert!(quoted < 3.0 * spread, "quoted {quoted} vs scatter {spread}");
 }
+
+/// The stop-rule analysis on a hand-made run: the contact ends at the first
+/// row after the force peak at ≤ 10⁻³ of it (debris later is ignored); the
+/// fragments at a time come from the first history row at or after it; the
+/// breaking rate counts the breaks per bin after the contact's end.
+#[test]
+fn stop_rule_on_a_hand_made_run() {
+    use shatter_analysis::stop_rule::{pulse_end, stop_rule};
+    assert_eq!(
+        pulse_end(
+            &[0.0, 1.0, 2.0, 3.0, 4.0],
+            &[0.0, 5.0, 1000.0, 0.5, 0.9],
+            1e-3
+        ),
+        Some(3.0)
+    );
+    let root = scratch("stop-rule");
+    let dir = root.join("run");
+    Synthetic::default().write(&dir);
+    // contact 0–30 µs (peak 1000 N at 10 µs, 0.5 N at 30 µs, debris 0.8 N
+    // at 40 µs); 10 breaks in 30–50 µs, 2 in 50–70 µs
+    let rows = [
+        (0.0, 0, 0.0),
+        (10e-6, 0, 1000.0),
+        (30e-6, 5, 0.5),
+        (40e-6, 10, 0.8),
+        (50e-6, 15, 0.0),
+        (60e-6, 16, 0.0),
+        (70e-6, 17, 0.0),
+    ];
+    let mut ts = String::from(
+        "step,time,damage,broken_beams,kinetic_energy,elastic_energy,dissipated_energy,released_energy,plate_force,cm_velocity_z,compression\n",
+    );
+    for (k, (t, b, f)) in rows.iter().enumerate() {
+        ts.push_str(&format!("{k},{t:?},0,{b},0,0,0,0,{f:?},0,0\n"));
+    }
+    std::fs::write(dir.join("timeseries.csv"), ts).unwrap();
+    let mut fh = String::from(
+        "step,time,damage,fragments,single_particle_fragments,m_max_over_m_tot,m_second_over_m_tot,mean_mass_over_m_tot\n",
+    );
+    for (k, (t, n, m)) in [
+        (0.0, 1, 1.0),
+        (30e-6, 4, 0.7),
+        (60e-6, 9, 0.6),
+        (70e-6, 9, 0.6),
+    ]
+    .iter()
+    .enumerate()
+    {
+        fh.push_str(&format!("{k},{t:?},0,{n},0,{m:?},0,0.01\n"));
+    }
+    std::fs::write(dir.join("fragment_history.csv"), fh).unwrap();
+    let runs = load_runs(&[dir], Contents::default()).unwrap();
+    let (moments, rates) = stop_rule(&runs, &[50e-6, 1.0], 20e-6).unwrap();
+    let labels: Vec<&str> = moments.iter().map(|m| m.moment.as_str()).collect();
+    // 1 s is past the end of the run: left out
+    assert_eq!(labels, ["contact_end", "t=5.000e-5", "end"]);
+    assert_eq!(moments[0].contact_end, 30e-6);
+    assert_eq!((moments[0].time, moments[0].fragments), (30e-6, 4.0));
+    assert_eq!((moments[1].time, moments[1].fragments), (60e-6, 9.0));
+    assert_eq!(moments[1].broken_beams, 16.0);
+    assert_eq!(moments[2].m_max_over_m_tot, 0.6);
+    // bins [30, 50) and [50, 70) µs: 10 and 2 breaks per 20 µs
+    assert_eq!(rates.len(), 2);
+    assert_relative_eq!(rates[0].rate, 10.0 / 20e-6, max_relative = 1e-9);
+    assert_relative_eq!(rates[1].rate, 2.0 / 20e-6, max_relative = 1e-9);
+}
