@@ -494,7 +494,7 @@ fn copy_tree(from: &Path, to: &Path) {
 }
 
 /// `collect --export` writes a light copy (table, manifest, each point's
-/// config, summary and fragment history, nothing else); the analyses that
+/// summary and fragment history, nothing else); the analyses that
 /// need only summaries give the same tables from the exported collected.csv
 /// as from the full campaign; B4 refuses the table with exit 2; and the copy,
 /// put back as a campaign directory, lets `sweep` resume: nothing is run again.
@@ -527,7 +527,7 @@ fn an_exported_campaign_analyses_and_resumes_without_the_runs() {
         files.sort();
         assert_eq!(
             files,
-            ["config.toml", "fragment_history.csv", "summary.json"]
+            ["fragment_history.csv", "summary.json"]
         );
     }
 

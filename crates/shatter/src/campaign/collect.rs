@@ -23,7 +23,7 @@ pub struct CollectArgs {
     pub out: Option<PathBuf>,
     /// Also write a light copy of the campaign into this directory, small
     /// enough to commit: collected.csv, manifest.json and, per finished point,
-    /// points/DIR/{config.toml, summary.json, fragment_history.csv}. Copied
+    /// points/DIR/{summary.json, fragment_history.csv}. Copied
     /// back into a campaign directory, it lets `shatter sweep` resume there
     /// (finished points are skipped); `shatter analyze … EXPORT/collected.csv`
     /// reads the table.
@@ -32,7 +32,10 @@ pub struct CollectArgs {
 }
 
 /// Files of a finished point that `--export` copies (the ones that exist).
-const EXPORTED_FILES: &[&str] = &["config.toml", "summary.json", "fragment_history.csv"];
+/// (The config of each point is the manifest's: the campaign file, its base
+/// and the point's overrides, on the defaults of the `shatter_commit` that
+/// every summary names.)
+const EXPORTED_FILES: &[&str] = &["summary.json", "fragment_history.csv"];
 
 /// Writes the light copy of `--export`.
 fn export(
@@ -149,7 +152,7 @@ pub fn collect(args: &CollectArgs) -> Result<(), Failure> {
         export(&layout, &manifest, &finished, &out, dest)
             .map_err(|e| Failure::run(format!("cannot export to {}: {e}", dest.display())))?;
         println!(
-            "exported {} points (config, summary, fragment history) to {}",
+            "exported {} points (summary, fragment history) to {}",
             finished.len(),
             dest.display()
         );
