@@ -29,6 +29,10 @@ pub struct CollectArgs {
     /// reads the table.
     #[arg(long, value_name = "DIR")]
     pub export: Option<PathBuf>,
+    /// With --export: one more file of each point to copy (repeatable), e.g.
+    /// --export-extra timeseries.csv for `shatter analyze stop-rule`.
+    #[arg(long, value_name = "FILE", requires = "export")]
+    pub export_extra: Vec<String>,
 }
 
 /// Files of a finished point that `--export` copies (the ones that exist).
@@ -44,6 +48,7 @@ fn export(
     finished: &[&str],
     table: &std::path::Path,
     dest: &std::path::Path,
+    extra: &[String],
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dest.join("points"))?;
     std::fs::copy(layout.manifest(), dest.join("manifest.json"))?;
@@ -58,7 +63,11 @@ fn export(
         let from = layout.point(&point.dir);
         let to = dest.join("points").join(&point.dir);
         std::fs::create_dir_all(&to)?;
-        for file in EXPORTED_FILES {
+        for file in EXPORTED_FILES
+            .iter()
+            .copied()
+            .chain(extra.iter().map(String::as_str))
+        {
             let source = from.join(file);
             if source.is_file() {
                 std::fs::copy(&source, to.join(file))?;
@@ -71,6 +80,15 @@ fn export(
 /// Runs `shatter collect`. Unfinished points are left out with a warning
 /// (exit 0); an unreadable summary is an error (exit 1).
 pub fn collect(args: &CollectArgs) -> Result<(), Failure> {
+    if let Some(bad) = args
+        .export_extra
+        .iter()
+        .find(|f| f.is_empty() || f.contains('/') || f.contains('\\') || *f == "..")
+    {
+        return Err(Failure::input(format!(
+            "--export-extra {bad:?}: expected the name of a file of a run directory, e.g. timeseries.csv"
+        )));
+    }
     let layout = Layout::new(args.dir.clone());
     let manifest = Manifest::read(&layout.manifest())?.ok_or_else(|| {
         Failure::input(format!(
@@ -149,8 +167,15 @@ pub fn collect(args: &CollectArgs) -> Result<(), Failure> {
     );
     if let Some(dest) = &args.export {
         let finished: Vec<&str> = rows.iter().map(|(p, _)| p.dir.as_str()).collect();
-        export(&layout, &manifest, &finished, &out, dest)
-            .map_err(|e| Failure::run(format!("cannot export to {}: {e}", dest.display())))?;
+        export(
+            &layout,
+            &manifest,
+            &finished,
+            &out,
+            dest,
+            &args.export_extra,
+        )
+        .map_err(|e| Failure::run(format!("cannot export to {}: {e}", dest.display())))?;
         println!(
             "exported {} points (summary, fragment history) to {}",
             finished.len(),
