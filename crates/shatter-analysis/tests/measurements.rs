@@ -85,6 +85,18 @@ fn parabola_vertex_on_a_known_parabola() {
     assert_eq!(edge, 2.0);
 }
 
+/// A run at v₀ whose ⟨m⟩ = M₂/M₁ without the largest fragment is `m`: a big
+/// fragment and two of mass m.
+fn run_with_mean_mass(velocity: f64, seed: u64, m: f64) -> shatter_analysis::Run {
+    Synthetic {
+        velocity,
+        seed,
+        fragments: vec![(1000, 10.0), (5, m), (5, m)],
+        ..Synthetic::default()
+    }
+    .run()
+}
+
 #[test]
 fn critical_velocity_from_the_peak_of_mean_mass() {
     // ⟨m⟩(v₀) = 0.1 − 1e-5 (v₀ − 137)² at every seed, with ± noise that averages out
@@ -92,15 +104,7 @@ fn critical_velocity_from_the_peak_of_mean_mass() {
     for &v in &[100.0, 120.0, 130.0, 150.0, 170.0] {
         for (seed, noise) in [(1, 1.0e-3), (2, -1.0e-3), (3, 0.0)] {
             let m = 0.1 - 1e-5 * (v - 137.0) * (v - 137.0) + noise;
-            runs.push(
-                Synthetic {
-                    velocity: v,
-                    seed,
-                    fragments: vec![(1000, 10.0), (5, m), (5, m)],
-                    ..Synthetic::default()
-                }
-                .run(),
-            );
+            runs.push(run_with_mean_mass(v, seed, m));
         }
     }
     let vcs = critical_velocities(
@@ -300,15 +304,7 @@ fn critical_velocity_estimator_on_noisy_synthetic_curves() {
             for seed in 1..=5 {
                 let peak = 0.02 * (-(v - truth) * (v - truth) / (2.0 * width * width)).exp();
                 let m = (0.002 + peak + 0.08 * 0.022 * standard_normal(&mut rng)).max(1e-6);
-                runs.push(
-                    Synthetic {
-                        velocity: v,
-                        seed,
-                        fragments: vec![(1000, 10.0), (5, m), (5, m)],
-                        ..Synthetic::default()
-                    }
-                    .run(),
-                );
+                runs.push(run_with_mean_mass(v, seed, m));
             }
         }
         let vcs = critical_velocities(

@@ -29,6 +29,15 @@ fn impact(cwd: &Path, out: &Path, args: &[&str]) {
     );
 }
 
+/// `shatter impact --quiet --out OUT --set S…` for each of `sets`, whatever it exits with.
+fn impact_sets(cwd: &Path, out: &str, sets: &[&str]) -> std::process::Output {
+    let mut all = vec!["impact", "--quiet", "--out", out];
+    for s in sets {
+        all.extend(["--set", s]);
+    }
+    shatter(cwd, &all)
+}
+
 fn read(path: &Path) -> Vec<u8> {
     std::fs::read(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
 }
@@ -306,18 +315,12 @@ fn printed_config_is_the_default() {
 fn unstable_run_exits_1_and_names_run_dt() {
     let scratch = Scratch::new("unstable");
     let out = scratch.path("run").display().to_string();
-    let output = shatter(
+    let output = impact_sets(
         &scratch.0,
+        &out,
         &[
-            "impact",
-            "--quiet",
-            "--out",
-            &out,
-            "--set",
             "run.check_time_step=false",
-            "--set",
             "run.dt=2e-7",
-            "--set",
             "run.max_time=1e-4",
         ],
     );
@@ -338,24 +341,15 @@ fn a_soft_plate_contact_is_reported() {
     let scratch = Scratch::new("soft-plate");
     let run = scratch.path("run");
     let out = run.display().to_string();
-    let output = shatter(
+    let output = impact_sets(
         &scratch.0,
+        &out,
         &[
-            "impact",
-            "--quiet",
-            "--out",
-            &out,
-            "--set",
             "sample.radius=1.5e-3",
-            "--set",
             "sample.cache_packings=false",
-            "--set",
             "impact.velocity=300",
-            "--set",
             "plate.contact_modulus=3e9",
-            "--set",
             "run.max_time=1e-5",
-            "--set",
             "output.snapshot_interval=0",
         ],
     );
