@@ -489,16 +489,7 @@ fn mass_distribution_damage_rate_total_damage_and_elastic_plots() {
     let runs: Vec<_> = [50.0, 100.0, 200.0, 400.0]
         .iter()
         .map(|&v| {
-            let series: Vec<(f64, f64)> = (0..=2000)
-                .map(|k| {
-                    let t = k as f64 * 1e-4;
-                    let s = t * f64::powf(v, eta);
-                    (
-                        t,
-                        c * f64::powf(v, xi - eta) * (1.0 - (1.0 + s) * (-s).exp()),
-                    )
-                })
-                .collect();
+            let series = common::collapsing_damage_series(v, xi, eta, c);
             Synthetic {
                 velocity: v,
                 damage: series.last().unwrap().1,

@@ -101,16 +101,7 @@ fn damage_rate_collapse_and_total_damage() {
     let (xi, eta, c) = (2.0, 1.0, 1e-6);
     let mut runs = Vec::new();
     for v in [50.0, 100.0, 200.0, 400.0] {
-        let series: Vec<(f64, f64)> = (0..=2000)
-            .map(|k| {
-                let t = k as f64 * 1e-4;
-                let s = t * f64::powf(v, eta);
-                (
-                    t,
-                    c * f64::powf(v, xi - eta) * (1.0 - (1.0 + s) * (-s).exp()),
-                )
-            })
-            .collect();
+        let series = common::collapsing_damage_series(v, xi, eta, c);
         let d_tot = series.last().unwrap().1;
         runs.push(
             Synthetic {

@@ -138,3 +138,18 @@ impl Synthetic {
         }
     }
 }
+
+/// D(t) of a run at v that obeys dD/dt = v^ξ Ψ(t v^η) exactly, with
+/// D(t) = c v^(ξ−η) (1 − (1 + s) e^(−s)), s = t v^η, sampled every 1e-4 up to 0.2.
+pub fn collapsing_damage_series(v: f64, xi: f64, eta: f64, c: f64) -> Vec<(f64, f64)> {
+    (0..=2000)
+        .map(|k| {
+            let t = k as f64 * 1e-4;
+            let s = t * f64::powf(v, eta);
+            (
+                t,
+                c * f64::powf(v, xi - eta) * (1.0 - (1.0 + s) * (-s).exp()),
+            )
+        })
+        .collect()
+}
