@@ -47,6 +47,9 @@ pub struct Summary {
     /// runs since the summary carries it.
     #[serde(default)]
     pub mean_mass: Option<f64>,
+    /// Commit of the binary that made the run (`shatter_commit`).
+    #[serde(default)]
+    pub shatter_commit: Option<String>,
 }
 
 /// One fragment of the final state (`fragments.csv`).
@@ -365,6 +368,7 @@ struct CollectedRow {
     max_compression: Option<f64>,
     last_contact_time: Option<f64>,
     mean_mass: Option<f64>,
+    shatter_commit: Option<String>,
 }
 
 /// The runs of a collected table (`shatter collect`): one per row, with the
@@ -415,6 +419,7 @@ pub fn read_collected(path: &Path) -> Result<Vec<Run>, AnalysisError> {
                 max_compression: row.max_compression,
                 last_contact_time: row.last_contact_time,
                 mean_mass: row.mean_mass,
+                shatter_commit: row.shatter_commit,
             },
             fragments: Vec::new(),
             damage_series: DamageSeries::default(),

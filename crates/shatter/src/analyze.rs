@@ -684,6 +684,54 @@ fn b7(s: &mut Shared, args: &AnalyzeArgs, out: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The default output directory: INPUT/analysis, or beside a collected table.
+fn default_out(input: &Path) -> PathBuf {
+    if input.is_file() {
+        input
+            .parent()
+            .unwrap_or_else(|| Path::new("."))
+            .join("analysis")
+    } else {
+        input.join("analysis")
+    }
+}
+
+/// `provenance_<measurement>.json` in the output directory: what made its
+/// tables (the analysis binary's commit, the inputs, the options) and the
+/// commits of the binaries that made the runs.
+fn write_provenance(out: &Path, args: &AnalyzeArgs, runs: &[Run]) -> Result<(), Failure> {
+    let mut run_commits: Vec<&str> = runs
+        .iter()
+        .map(|r| r.summary.shatter_commit.as_deref().unwrap_or("unknown"))
+        .collect();
+    run_commits.sort_unstable();
+    run_commits.dedup();
+    let name = args
+        .measurement
+        .to_possible_value()
+        .map_or_else(|| "analysis".to_string(), |v| v.get_name().to_string());
+    let text = serde_json::to_string_pretty(&serde_json::json!({
+        "measurement": name,
+        "analysis_shatter_version": env!("CARGO_PKG_VERSION"),
+        "analysis_shatter_commit": env!("SHATTER_COMMIT"),
+        "inputs": args.inputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "runs": runs.len(),
+        "run_shatter_commits": run_commits,
+        "options": format!("{args:?}"),
+    }))
+    .map_err(|e| Failure::run(e.to_string()))?;
+    shatter_io::rundir::write_atomic(
+        &out.join(format!("provenance_{name}.json")),
+        format!("{text}\n").as_bytes(),
+    )
+    .map_err(|e| {
+        Failure::run(format!(
+            "cannot write the provenance in {}: {e}",
+            out.display()
+        ))
+    })
+}
+
 pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
     use Measurement::*;
     check_args(args)?;
@@ -707,7 +755,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| args.inputs[0].join("analysis"));
+        .unwrap_or_else(|| default_out(&args.inputs[0]));
     std::fs::create_dir_all(&out)
         .map_err(|e| Failure::run(format!("cannot create {}: {e}", out.display())))?;
     println!(
@@ -716,6 +764,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
         args.inputs.len(),
         out.display()
     );
+    write_provenance(&out, args, &runs)?;
     let mut shared = Shared {
         runs: &runs,
         order: order_parameter(&runs),

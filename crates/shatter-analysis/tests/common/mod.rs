@@ -129,6 +129,7 @@ impl Synthetic {
                 max_compression: Some(self.max_compression),
                 last_contact_time: Some(self.last_contact_time),
                 mean_mass: None,
+                shatter_commit: None,
             },
             fragments,
             damage_series: DamageSeries {
