@@ -525,10 +525,7 @@ fn an_exported_campaign_analyses_and_resumes_without_the_runs() {
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
         files.sort();
-        assert_eq!(
-            files,
-            ["fragment_history.csv", "summary.json"]
-        );
+        assert_eq!(files, ["fragment_history.csv", "summary.json"]);
     }
 
     // B1 and B2 from the table equal those from the run directories
