@@ -403,9 +403,11 @@ pub fn plot_vc_profile(profile: &VcProfile) -> Figure {
         x_log: true,
         ..Panel::default()
     };
-    vc.series.push(Series::curve(
-        "v_c(inf)(nu)",
+    // dashed when the radii do not bound ν: then no v_c(∞) is picked out
+    vc.series.push(Series::fit(
+        "best v_c(inf) at each nu",
         pts.iter().map(|p| (p.nu, p.v_c_inf)).collect(),
+        profile.nu_bounded,
     ));
     let inside: Vec<(f64, f64)> = pts
         .iter()
