@@ -458,6 +458,42 @@ fn order_parameter_mean_mass_and_fss_plots() {
     let svg = render(&plot_vc_fit(&vcs, &analysis), "b3_vc_fit_undetermined");
     assert!(all_text(&svg).contains("(not determined)"));
     assert!(polylines(&svg, "#000000", 2) >= 12, "not dashed");
+    // the χ² profile over ν: both panels numbered; three radii cannot bound ν,
+    // so its v_c(∞) curve is dashed and says so
+    let profile = analysis
+        .vc_profile
+        .as_ref()
+        .expect("a profile with three radii");
+    assert!(!profile.nu_bounded);
+    let svg = render(
+        &shatter_analysis::fss::plot_vc_profile(profile),
+        "b3_vc_profile",
+    );
+    let text = all_text(&svg);
+    assert!(
+        text.contains("dof = 0") && text.contains("not determined"),
+        "{text}"
+    );
+    assert!(polylines(&svg, "#000000", 2) >= 12, "not dashed");
+}
+
+/// The breaking rate after the contact (the stop rule), on a log axis of
+/// less than two decades.
+#[test]
+fn stop_rule_rate_plot() {
+    use shatter_analysis::stop_rule::{BreakRateRow, plot_break_rate};
+    let rows: Vec<BreakRateRow> = (0..20)
+        .map(|k| BreakRateRow {
+            source: "synthetic".into(),
+            radius: 8.12e-3,
+            velocity: 130.0,
+            runs: 3,
+            time_after_contact: (k as f64 + 0.5) * 1e-5,
+            rate: 3e7 / (1.0 + k as f64),
+            rate_err: 1e6,
+        })
+        .collect();
+    render(&plot_break_rate(&rows), "stop_rule_rate");
 }
 
 #[test]
