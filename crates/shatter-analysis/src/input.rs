@@ -50,6 +50,12 @@ pub struct Summary {
     /// Commit of the binary that made the run (`shatter_commit`).
     #[serde(default)]
     pub shatter_commit: Option<String>,
+    /// R and v₀ as the summary records them (runs since it does), used when
+    /// a light copy has no `config.toml`.
+    #[serde(default)]
+    pub radius: Option<f64>,
+    #[serde(default)]
+    pub velocity: Option<f64>,
 }
 
 /// One fragment of the final state (`fragments.csv`).
@@ -323,10 +329,15 @@ pub fn read_damage_series(path: &Path) -> Result<DamageSeries, AnalysisError> {
 pub fn read_run(location: &RunLocation, contents: Contents) -> Result<Run, AnalysisError> {
     let dir = &location.dir;
     let config = dir.join("config.toml");
-    let params = parse_params(&read_text(&config)?, &config)?;
     let summary_path = dir.join("summary.json");
     let summary: Summary = serde_json::from_str(&read_text(&summary_path)?)
         .map_err(|e| format_error(&summary_path, e.to_string()))?;
+    // a light copy (`shatter collect --export`) has no config.toml: R and v₀
+    // are in the summary
+    let params = match (config.is_file(), summary.radius, summary.velocity) {
+        (false, Some(radius), Some(velocity)) => RunParams { radius, velocity },
+        _ => parse_params(&read_text(&config)?, &config)?,
+    };
     let fragments = if contents.fragments {
         read_fragments(&dir.join("fragments.csv"))?
     } else {
@@ -420,6 +431,8 @@ pub fn read_collected(path: &Path) -> Result<Vec<Run>, AnalysisError> {
                 last_contact_time: row.last_contact_time,
                 mean_mass: row.mean_mass,
                 shatter_commit: row.shatter_commit,
+                radius: Some(radius),
+                velocity: Some(velocity),
             },
             fragments: Vec::new(),
             damage_series: DamageSeries::default(),

@@ -554,6 +554,27 @@ fn an_exported_campaign_analyses_and_resumes_without_the_runs() {
             "{file} differs between run directories and the table"
         );
     }
+    // the light directory itself (no config.toml: R and v₀ from the summaries)
+    let an = scratch.path("from-light-dir").display().to_string();
+    assert_success(
+        &shatter(
+            &scratch.0,
+            &["analyze", "order-parameter", &dest, "--out", &an],
+        ),
+        "analyze order-parameter on the light directory",
+    );
+    assert_eq!(
+        String::from_utf8(read(
+            &scratch
+                .path("from-light-dir")
+                .join("b1_order_parameter.csv")
+        ))
+        .unwrap(),
+        String::from_utf8(read(
+            &scratch.path("from-table").join("b1_order_parameter.csv")
+        ))
+        .unwrap(),
+    );
     let refused = shatter(
         &scratch.0,
         &["analyze", "mass-distribution", &table, "--out", &dest],

@@ -130,6 +130,8 @@ impl Synthetic {
                 last_contact_time: Some(self.last_contact_time),
                 mean_mass: None,
                 shatter_commit: None,
+                radius: None,
+                velocity: None,
             },
             fragments,
             damage_series: DamageSeries {
