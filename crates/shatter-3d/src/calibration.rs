@@ -674,33 +674,18 @@ pub struct ContactResult {
     pub ended: bool,
 }
 
-/// The force level, as a fraction of the peak, that ends the force pulse of
-/// [`pulse_duration`].
-pub const PULSE_END_FRACTION: f64 = 1e-3;
+pub use shatter_core::events::PULSE_END_FRACTION;
 
 /// Duration of the force pulse of an impact (s): from the first sample with
-/// F > 0 to the first sample after the peak with F ≤ `fraction` · F_max; the
-/// last sample when the force never falls that low. `None` without a sample
-/// with F > 0.
-///
-/// # Model
-/// A sample that breaks leaves debris on the plate: after the main pulse has
-/// returned to (almost) zero, fragments of a few particles keep touching the
-/// plate with forces of 10⁻⁴–10⁻³ F_max for tens of µs. The contact time of the
-/// sphere is that of the main pulse, which ends where it meets that level.
+/// F > 0 to the end of the main pulse ([`shatter_core::events::pulse_end`]:
+/// the first sample after the peak with F ≤ `fraction` · F_max, else the
+/// last sample). `None` without a sample with F > 0.
 pub fn pulse_duration(samples: &[ContactSample], fraction: f64) -> Option<f64> {
     let start = samples.iter().position(|s| s.plate_force > 0.0)?;
-    let peak = samples[start..]
-        .iter()
-        .enumerate()
-        .max_by(|a, b| a.1.plate_force.total_cmp(&b.1.plate_force))
-        .map(|(k, _)| start + k)?;
-    let level = fraction * samples[peak].plate_force;
-    let end = samples[peak..]
-        .iter()
-        .find(|s| s.plate_force <= level)
-        .unwrap_or(&samples[samples.len() - 1]);
-    Some(end.time - samples[start].time)
+    let time: Vec<f64> = samples.iter().map(|s| s.time).collect();
+    let force: Vec<f64> = samples.iter().map(|s| s.plate_force).collect();
+    let end = shatter_core::events::pulse_end(&time, &force, fraction)?;
+    Some(end - samples[start].time)
 }
 
 /// Contact time of the impact experiment (docs/model.md §3.4): the duration of the

@@ -23,8 +23,7 @@ use crate::order_parameter::radius_label;
 use crate::plot::{Figure, Panel, Series};
 use crate::points::{MeanSe, group_points};
 
-/// The force level, as a fraction of the peak, that ends the contact pulse.
-pub const PULSE_END_FRACTION: f64 = 1e-3;
+pub use shatter_core::events::{PULSE_END_FRACTION, pulse_end};
 
 /// One row of `fragment_history.csv`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -69,17 +68,6 @@ pub struct BreakRateRow {
     /// Mean breaks per second in the bin, and its standard error.
     pub rate: f64,
     pub rate_err: f64,
-}
-
-/// End of the main force pulse: first time after the maximum of `force` at
-/// which it is at most `fraction` of that maximum (the last time if never).
-pub fn pulse_end(time: &[f64], force: &[f64], fraction: f64) -> Option<f64> {
-    let k = (0..force.len().min(time.len())).max_by(|&a, &b| force[a].total_cmp(&force[b]))?;
-    let level = fraction * force[k];
-    (k..time.len())
-        .find(|&i| force[i] <= level)
-        .map(|i| time[i])
-        .or_else(|| time.last().copied())
 }
 
 /// The fragment history of a run directory.

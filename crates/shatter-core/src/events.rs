@@ -38,3 +38,27 @@ pub struct BreakEvent {
     pub mode: BreakMode,
     pub energy: f64,
 }
+
+/// The force level, as a fraction of the peak, that ends an impact's force
+/// pulse in [`pulse_end`].
+pub const PULSE_END_FRACTION: f64 = 1e-3;
+
+/// End of the main force pulse of an impact: the first time at or after the
+/// maximum of `force` at which it is at most `fraction` of that maximum; the
+/// last time when it never falls that low; `None` without samples.
+///
+/// # Model
+/// A sample that breaks leaves debris on the plate: after the main pulse has
+/// returned to (almost) zero, fragments of a few particles keep touching the
+/// plate with forces of 10⁻⁴–10⁻³ of the peak for tens of µs. The contact of
+/// the sphere is the main pulse, which ends where it meets that level
+/// (docs/experiments.md, E3 and "The stop rule").
+pub fn pulse_end(time: &[f64], force: &[f64], fraction: f64) -> Option<f64> {
+    let n = time.len().min(force.len());
+    let k = (0..n).max_by(|&a, &b| force[a].total_cmp(&force[b]))?;
+    let level = fraction * force[k];
+    (k..n)
+        .find(|&i| force[i] <= level)
+        .map(|i| time[i])
+        .or_else(|| time[..n].last().copied())
+}
