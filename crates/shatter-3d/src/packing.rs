@@ -174,6 +174,45 @@ impl Packing {
         });
         worst
     }
+
+    /// The surface that a plate meets when the sample moves along the unit
+    /// vector `direction`: for each height h of `heights`, how many particles
+    /// have their leading point within h of the sample's leading point.
+    ///
+    /// Particle i leads by s_i = x_i · d̂ + r_i; the first to touch the plate is
+    /// the one with the largest s, and a rigid sample pressed in by h touches
+    /// the plate with every particle of s_i ≥ s_max − h. A smooth sphere of
+    /// radius R whose surface carries σ particles per area would count
+    /// 2π R h σ; a rough one counts fewer at small h when one particle sticks
+    /// out (docs/experiments.md, B7).
+    pub fn leading_counts(&self, direction: DVec3, heights: &[f64]) -> Vec<usize> {
+        let lead: Vec<f64> = self
+            .positions
+            .iter()
+            .zip(&self.radii)
+            .map(|(x, &r)| x.dot(direction) + r)
+            .collect();
+        let top = lead.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        heights
+            .iter()
+            .map(|&h| lead.iter().filter(|&&s| s >= top - h).count())
+            .collect()
+    }
+}
+
+/// `n` unit vectors spread evenly over the sphere: the Fibonacci lattice
+/// z_k = 1 − (2k + 1)/n, azimuth k·π(3 − √5) (González, Math. Geosci. 42,
+/// 49 (2010)). Deterministic, so results need no random stream.
+pub fn fibonacci_directions(n: usize) -> Vec<DVec3> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|k| {
+            let z = 1.0 - (2 * k + 1) as f64 / n as f64;
+            let rho = (1.0 - z * z).max(0.0).sqrt();
+            let phi = golden * k as f64;
+            DVec3::new(rho * phi.cos(), rho * phi.sin(), z)
+        })
+        .collect()
 }
 
 /// Volume of a ball of radius r.

@@ -3,7 +3,7 @@
 use glam::DVec3;
 use shatter_3d::bonds::bond_pairs;
 use shatter_3d::cache::{cached_packing, file_name};
-use shatter_3d::packing::{Packing, PackingParams, bimodal_sphere_packing};
+use shatter_3d::packing::{Packing, PackingParams, bimodal_sphere_packing, fibonacci_directions};
 use std::sync::OnceLock;
 use std::time::Instant;
 
@@ -308,4 +308,51 @@ fn equal_diameters_make_a_one_species_sample() {
         packing.len()
     );
     assert!(packing.max_overlap_ratio() <= 1e-3);
+}
+
+/// The leading surface of a hand-made sample moving along −z: the particle
+/// lowest points are at z − r = −1.0, −0.9, −0.7 and −0.2, so within h of the
+/// first (at −1.0) lie 1, 2, 3 and 4 of them for h = 0.05, 0.1, 0.3, 0.8.
+#[test]
+fn leading_counts_count_the_particles_a_pressed_plate_meets() {
+    let packing = Packing {
+        positions: vec![
+            DVec3::new(0.0, 0.0, -0.5),
+            DVec3::new(1.0, 0.0, -0.6),
+            DVec3::new(0.0, 1.0, -0.2),
+            DVec3::new(3.0, 3.0, 0.3),
+        ],
+        radii: vec![0.5, 0.3, 0.5, 0.5],
+    };
+    let counts = packing.leading_counts(
+        -DVec3::Z,
+        &[0.0, 0.05, 0.1 + 1e-12, 0.3 + 1e-12, 0.8 + 1e-12],
+    );
+    assert_eq!(counts, vec![1, 1, 2, 3, 4]);
+    // Moving along +x the leading points are x + r = 0.5, 1.3, 0.5, 3.5.
+    assert_eq!(
+        packing.leading_counts(DVec3::X, &[0.0, 2.2, 3.1]),
+        vec![1, 2, 4]
+    );
+}
+
+/// The Fibonacci directions are unit vectors spread evenly: their mean is
+/// below 1/n in length, and each octant holds n/8 of them within 2 %.
+#[test]
+fn fibonacci_directions_cover_the_sphere_evenly() {
+    let n = 4000;
+    let d = fibonacci_directions(n);
+    assert_eq!(d.len(), n);
+    assert!(d.iter().all(|u| (u.length() - 1.0).abs() < 1e-12));
+    let mean = d.iter().copied().sum::<DVec3>() / n as f64;
+    assert!(mean.length() < 1.0 / n as f64, "mean {mean}");
+    for octant in 0..8 {
+        let sign = |bit: usize| if octant & bit == 0 { 1.0 } else { -1.0 };
+        let inside = d
+            .iter()
+            .filter(|u| u.x * sign(1) > 0.0 && u.y * sign(2) > 0.0 && u.z * sign(4) > 0.0)
+            .count();
+        let share = inside as f64 / (n as f64 / 8.0);
+        assert!((share - 1.0).abs() < 0.02, "octant {octant}: {share}");
+    }
 }

@@ -251,6 +251,75 @@ pub fn fit_elastic(rows: &[ElasticRow]) -> Result<Vec<ElasticFit>, AnalysisError
     Ok(out)
 }
 
+/// The power laws of one sample (radius and seed): which particles of the
+/// rough surface touch first is fixed by the packing, so the seeds differ at
+/// small compressions (docs/experiments.md, B7).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ElasticSeedFit {
+    /// Sample radius R (m).
+    pub radius: f64,
+    /// Seed of the sample.
+    pub seed: u64,
+    /// Number of velocities fitted.
+    pub velocities: usize,
+    /// p_h (Hertz: 4/5), unweighted (one run per point).
+    pub compression_exponent: f64,
+    /// Its standard error from the scatter about the power law.
+    pub compression_exponent_err: f64,
+    /// p_τ (Hertz: −1/5), unweighted.
+    pub contact_exponent: f64,
+    /// Its standard error.
+    pub contact_exponent_err: f64,
+    /// h / h_Hertz at the lowest velocity.
+    pub compression_ratio_at_lowest: f64,
+    /// h − h_Hertz at the lowest velocity (m).
+    pub compression_excess_at_lowest: f64,
+    /// τ / τ_Hertz at the lowest velocity.
+    pub contact_ratio_at_lowest: f64,
+}
+
+/// B7 per sample: [`elastic_below`] and [`fit_elastic`] on the runs of each
+/// seed alone, ordered by radius, then seed.
+pub fn fit_elastic_per_seed(
+    runs: &[Run],
+    sample: SampleElasticity,
+    max_damage: f64,
+) -> Result<Vec<ElasticSeedFit>, AnalysisError> {
+    let mut seeds: Vec<u64> = runs.iter().map(|r| r.summary.seed).collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    let mut out = Vec::new();
+    for seed in seeds {
+        let mine: Vec<Run> = runs
+            .iter()
+            .filter(|r| r.summary.seed == seed)
+            .cloned()
+            .collect();
+        let rows = elastic_below(&mine, sample, max_damage);
+        for fit in fit_elastic(&rows)? {
+            let lowest = rows
+                .iter()
+                .filter(|r| r.radius == fit.radius)
+                .min_by(|a, b| a.velocity.total_cmp(&b.velocity));
+            let at = |f: &dyn Fn(&ElasticRow) -> f64| lowest.map_or(f64::NAN, f);
+            out.push(ElasticSeedFit {
+                radius: fit.radius,
+                seed,
+                velocities: fit.velocities,
+                compression_exponent: fit.compression_exponent,
+                compression_exponent_err: fit.compression_exponent_err,
+                contact_exponent: fit.contact_exponent,
+                contact_exponent_err: fit.contact_exponent_err,
+                compression_ratio_at_lowest: at(&|r| r.max_compression / r.hertz_compression),
+                compression_excess_at_lowest: at(&|r| r.max_compression - r.hertz_compression),
+                contact_ratio_at_lowest: at(&|r| r.contact_time / r.hertz_contact_time),
+            });
+        }
+    }
+    out.sort_by(|a, b| a.radius.total_cmp(&b.radius).then(a.seed.cmp(&b.seed)));
+    Ok(out)
+}
+
 /// h(v₀) and τ(v₀) on log–log axes, measured (points) and Hertz (lines).
 pub fn plot_elastic(rows: &[ElasticRow]) -> Figure {
     let mut h = Panel {

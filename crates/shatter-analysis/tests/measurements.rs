@@ -5,7 +5,9 @@ mod common;
 use approx::assert_relative_eq;
 use common::{Synthetic, scratch};
 use shatter_analysis::damage_rate::binned_rate;
-use shatter_analysis::elastic::{hertz_compression, hertz_contact_time, rigid_wall_modulus};
+use shatter_analysis::elastic::{
+    fit_elastic_per_seed, hertz_compression, hertz_contact_time, rigid_wall_modulus,
+};
 use shatter_analysis::input::{Contents, load_runs};
 use shatter_analysis::mean_mass::{moment_ratio, parabola_vertex, peak_position};
 use shatter_analysis::{
@@ -189,6 +191,60 @@ fn hertz_law_is_recovered_exactly() {
         assert_relative_eq!(r.max_compression, r.hertz_compression, max_relative = 1e-12);
         assert_relative_eq!(r.contact_time, r.hertz_contact_time, max_relative = 1e-12);
     }
+}
+
+/// Per seed, B7 separates a sample that follows Hertz from one whose first
+/// contact adds a constant δ to h (a particle that sticks out of the rough
+/// surface): the first keeps p_h = 4/5 exactly, the second has a smaller
+/// exponent and an excess of exactly δ at the lowest speed.
+#[test]
+fn hertz_per_seed_separates_a_rough_sample() {
+    let root = scratch("hertz_seeds");
+    let sample = SampleElasticity::default();
+    let e_star = rigid_wall_modulus(sample.youngs_modulus, sample.poisson_ratio);
+    let (radius, mass, delta) = (8.0e-3, 5.0e-3, 30.0e-6);
+    for (k, v) in [2.0, 5.0, 10.0, 20.0, 40.0].into_iter().enumerate() {
+        for (seed, offset) in [(1, 0.0), (2, delta)] {
+            let h = hertz_compression(mass, radius, e_star, v);
+            Synthetic {
+                seed,
+                radius,
+                velocity: v,
+                total_mass: mass,
+                broken_beams: 0,
+                damage: 0.0,
+                fragments: vec![(20000, mass)],
+                max_compression: h + offset,
+                last_contact_time: hertz_contact_time(mass, radius, e_star, v) + 2.0 * offset / v,
+                ..Synthetic::default()
+            }
+            .write(&root.join(format!("run{k}_s{seed}")));
+        }
+    }
+    let runs = load_runs(std::slice::from_ref(&root), Contents::default()).unwrap();
+    let fits = fit_elastic_per_seed(&runs, sample, 0.0).unwrap();
+    assert_eq!(fits.len(), 2);
+    assert_eq!((fits[0].seed, fits[1].seed), (1, 2));
+    assert_relative_eq!(fits[0].compression_exponent, 0.8, max_relative = 1e-9);
+    assert_relative_eq!(fits[0].contact_exponent, -0.2, max_relative = 1e-9);
+    assert_relative_eq!(fits[0].compression_excess_at_lowest, 0.0, epsilon = 1e-15);
+    // h(2 m/s) ≈ 50 µm here, so δ = 30 µm lowers the slope well below 4/5
+    assert!(
+        fits[1].compression_exponent < 0.75,
+        "{}",
+        fits[1].compression_exponent
+    );
+    assert!(
+        fits[1].contact_exponent < -0.25,
+        "{}",
+        fits[1].contact_exponent
+    );
+    assert_relative_eq!(
+        fits[1].compression_excess_at_lowest,
+        delta,
+        max_relative = 1e-9
+    );
+    assert!(fits[1].compression_ratio_at_lowest > 1.3);
 }
 
 #[test]

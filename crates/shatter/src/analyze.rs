@@ -647,6 +647,10 @@ fn b7(s: &mut Shared, args: &AnalyzeArgs, out: &Path) -> Result<(), Failure> {
     let fits = fit_elastic(&rows).map_err(fail)?;
     table(out, "b7_elastic", &rows)?;
     table(out, "b7_elastic_fits", &fits)?;
+    let per_seed =
+        shatter_analysis::elastic::fit_elastic_per_seed(s.runs, sample, args.elastic_max_damage)
+            .map_err(fail)?;
+    table(out, "b7_elastic_seeds", &per_seed)?;
     figure(
         out,
         "b7_elastic",
@@ -679,6 +683,17 @@ fn b7(s: &mut Shared, args: &AnalyzeArgs, out: &Path) -> Result<(), Failure> {
             fit_pm(f.contact_exponent, f.contact_exponent_err),
             f.contact_prefactor,
             f.hertz_contact_prefactor
+        );
+    }
+    for f in &per_seed {
+        println!(
+            "  R = {}, seed {}: h ∝ v0^{}, tau ∝ v0^{}; at the lowest v0 h/h_Hertz = {:.3} (h - h_Hertz = {:.1} µm)",
+            mm(f.radius),
+            f.seed,
+            fit_pm(f.compression_exponent, f.compression_exponent_err),
+            fit_pm(f.contact_exponent, f.contact_exponent_err),
+            f.compression_ratio_at_lowest,
+            f.compression_excess_at_lowest * 1e6
         );
     }
     Ok(())

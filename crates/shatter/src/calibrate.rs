@@ -7,12 +7,14 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use serde_json::json;
-use shatter_3d::cache::default_cache_dir;
+use shatter_3d::cache::{cached_packing, default_cache_dir};
 use shatter_3d::calibration::{
     Bar, ContactParams, Tension, TensionParams, WaveParams, analyse_tension, bar_sample,
     contact_time, unbreakable, wave_speed,
 };
 use shatter_3d::config::ImpactConfig;
+use shatter_3d::impact::packing_params;
+use shatter_3d::packing::fibonacci_directions;
 use shatter_io::config::to_resolved_toml;
 use shatter_io::rundir::{CsvTable, Field, RunDir, write_atomic, write_json};
 
@@ -30,6 +32,10 @@ pub enum Measurement {
     /// Contact time of the sphere on the plate; R = 8 mm and 117 m/s by
     /// default (sample.radius=8e-3, impact.velocity=117).
     Contact,
+    /// The surface the plate meets: how many particles lie within h of the
+    /// first one to touch, in the impact direction and over all directions
+    /// of the same sample (the roughness behind B7 at small speeds).
+    Surface,
 }
 
 impl Measurement {
@@ -38,6 +44,7 @@ impl Measurement {
             Measurement::Tension => "tension",
             Measurement::Wave => "wave",
             Measurement::Contact => "contact",
+            Measurement::Surface => "surface",
         }
     }
 
@@ -48,6 +55,7 @@ impl Measurement {
             Measurement::Tension => &["breaking.thresholds=weibull"],
             Measurement::Wave => &[],
             Measurement::Contact => &["sample.radius=8e-3", "impact.velocity=117"],
+            Measurement::Surface => &[],
         }
     }
 }
@@ -128,6 +136,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), Failure> {
         Measurement::Tension => tension(args, &cfg, bar, &dir),
         Measurement::Wave => wave(args, &cfg, bar, &dir),
         Measurement::Contact => contact(args, &cfg, &dir),
+        Measurement::Surface => surface(args, &cfg, &dir),
     })?;
     report["measurement"] = json!(args.what.name());
     report["beam_model"] = json!(cfg.material.beam_model);
@@ -426,6 +435,108 @@ fn contact(
         "params": params,
         "result": r,
         "steps": impact.solid.step,
+    }))
+}
+
+/// Heights of `calibrate surface`, in units of the mean particle radius.
+const SURFACE_HEIGHTS: [f64; 8] = [0.02, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2];
+
+/// Directions over which `calibrate surface` averages (Fibonacci lattice).
+const SURFACE_DIRECTIONS: usize = 2000;
+
+/// The quantile q of sorted values (nearest rank).
+fn quantile(sorted: &[usize], q: f64) -> usize {
+    let k = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    sorted[k - 1]
+}
+
+fn surface(
+    args: &CalibrateArgs,
+    cfg: &ImpactConfig,
+    dir: &RunDir,
+) -> Result<serde_json::Value, Failure> {
+    let packing = cached_packing(&packing_params(cfg), cache_dir(cfg).as_deref());
+    let mean_radius = packing.radii.iter().sum::<f64>() / packing.len().max(1) as f64;
+    let heights: Vec<f64> = SURFACE_HEIGHTS.iter().map(|f| f * mean_radius).collect();
+    // The sample moves along −z onto the plate (impact.rs: Impact::new).
+    let impact = packing.leading_counts(-glam::DVec3::Z, &heights);
+    let mut per_height: Vec<Vec<usize>> = vec![Vec::new(); heights.len()];
+    for d in fibonacci_directions(SURFACE_DIRECTIONS) {
+        for (k, n) in packing.leading_counts(d, &heights).into_iter().enumerate() {
+            per_height[k].push(n);
+        }
+    }
+    let quiet = args.run.quiet;
+    if !quiet {
+        println!(
+            "calibrate surface: sphere R = {} mm, {} particles (mean radius {:.1} µm), seed {}; \
+             particles within h of the first to touch, impact direction and {SURFACE_DIRECTIONS} directions",
+            cfg.sample.radius * 1e3,
+            packing.len(),
+            mean_radius * 1e6,
+            cfg.seed
+        );
+        println!("     h (µm)   h/r   impact   mean   10 %  median  90 %");
+    }
+    let mut table = CsvTable::create(
+        &dir.path("surface.csv"),
+        &[
+            "height",
+            "height_over_radius",
+            "impact_direction",
+            "mean",
+            "p10",
+            "median",
+            "p90",
+        ],
+    )?;
+    let mut rows = Vec::new();
+    for (k, counts) in per_height.iter_mut().enumerate() {
+        counts.sort_unstable();
+        let mean = counts.iter().sum::<usize>() as f64 / counts.len() as f64;
+        let (p10, p50, p90) = (
+            quantile(counts, 0.1),
+            quantile(counts, 0.5),
+            quantile(counts, 0.9),
+        );
+        table.row(&[
+            Field::F64(heights[k]),
+            Field::F64(SURFACE_HEIGHTS[k]),
+            Field::U64(impact[k] as u64),
+            Field::F64(mean),
+            Field::U64(p10 as u64),
+            Field::U64(p50 as u64),
+            Field::U64(p90 as u64),
+        ])?;
+        if !quiet {
+            println!(
+                "  {:9.1} {:5.2} {:8} {:6.1} {:6} {:6} {:6}",
+                heights[k] * 1e6,
+                SURFACE_HEIGHTS[k],
+                impact[k],
+                mean,
+                p10,
+                p50,
+                p90
+            );
+        }
+        rows.push(json!({
+            "height": heights[k],
+            "height_over_radius": SURFACE_HEIGHTS[k],
+            "impact_direction": impact[k],
+            "mean": mean,
+            "p10": p10,
+            "median": p50,
+            "p90": p90,
+        }));
+    }
+    table.flush()?;
+    Ok(json!({
+        "radius": cfg.sample.radius,
+        "particles": packing.len(),
+        "mean_particle_radius": mean_radius,
+        "directions": SURFACE_DIRECTIONS,
+        "rows": rows,
     }))
 }
 
