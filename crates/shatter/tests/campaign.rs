@@ -607,3 +607,78 @@ fn an_exported_campaign_analyses_and_resumes_without_the_runs() {
             .exists()
     );
 }
+
+/// `collect --export --export-masses --export-extra timeseries.csv` adds each
+/// point's fragment masses (fragments.csv cut to fragment, particles, mass)
+/// and time series, and B4 and B5 then give the same tables from the light
+/// copy as from the campaign.
+#[test]
+fn exported_fragment_masses_give_the_mass_distributions() {
+    let scratch = Scratch::new("export_masses");
+    let out = scratch.path("smoke");
+    sweep(&scratch.0, &smoke_campaign(), &out, &["--jobs", "2"]);
+    let light = scratch.path("light");
+    let (dir, dest) = (out.display().to_string(), light.display().to_string());
+    assert_success(
+        &shatter(
+            &scratch.0,
+            &[
+                "collect",
+                &dir,
+                "--export",
+                &dest,
+                "--export-masses",
+                "--export-extra",
+                "timeseries.csv",
+            ],
+        ),
+        "shatter collect --export --export-masses",
+    );
+    for p in finished_points(&out) {
+        let full =
+            String::from_utf8(read(&out.join("points").join(&p).join("fragments.csv"))).unwrap();
+        let cut =
+            String::from_utf8(read(&light.join("points").join(&p).join("fragments.csv"))).unwrap();
+        assert_eq!(cut.lines().next(), Some("fragment,particles,mass"));
+        assert_eq!(cut.lines().count(), full.lines().count());
+        for (a, b) in full.lines().skip(1).zip(cut.lines().skip(1)) {
+            let first3: Vec<&str> = a.split(',').take(3).collect();
+            assert_eq!(first3.join(","), b, "{p}");
+        }
+        assert!(
+            light
+                .join("points")
+                .join(&p)
+                .join("timeseries.csv")
+                .is_file()
+        );
+    }
+    for (input, name) in [(&dir, "from-runs"), (&dest, "from-light")] {
+        let an = scratch.path(name).display().to_string();
+        for what in ["mass-distribution", "damage-rate"] {
+            assert_success(
+                &shatter(
+                    &scratch.0,
+                    &["analyze", what, input, "--vc", "150", "--out", &an],
+                ),
+                what,
+            );
+        }
+    }
+    let mut compared = 0;
+    for entry in std::fs::read_dir(scratch.path("from-runs")).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        if !name.ends_with(".csv") {
+            continue;
+        }
+        let a = String::from_utf8(read(&scratch.path("from-runs").join(&name))).unwrap();
+        let b = String::from_utf8(read(&scratch.path("from-light").join(&name))).unwrap();
+        assert_eq!(
+            a.replace("smoke", "X"),
+            b.replace("light", "X"),
+            "{name} differs between the campaign and its light copy"
+        );
+        compared += 1;
+    }
+    assert!(compared >= 2, "only {compared} tables compared");
+}

@@ -33,6 +33,51 @@ pub struct CollectArgs {
     /// --export-extra timeseries.csv for `shatter analyze stop-rule`.
     #[arg(long, value_name = "FILE", requires = "export")]
     pub export_extra: Vec<String>,
+    /// With --export: per point also `fragments.csv` cut to its columns
+    /// fragment, particles, mass: what the mass distributions (B2–B4) read,
+    /// a third of the full table's size.
+    #[arg(long, requires = "export")]
+    pub export_masses: bool,
+}
+
+/// The columns of `fragments.csv` that `--export-masses` keeps.
+const MASS_COLUMNS: &[&str] = &["fragment", "particles", "mass"];
+
+/// Copies the CSV table `from` to `to` with only `columns`, in that order
+/// (the fields are numbers, never quoted). A column the header lacks is an
+/// error of kind InvalidData.
+fn copy_columns(
+    from: &std::path::Path,
+    to: &std::path::Path,
+    columns: &[&str],
+) -> std::io::Result<()> {
+    let text = std::fs::read_to_string(from)?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let picks: Vec<usize> = columns
+        .iter()
+        .map(|c| {
+            header.iter().position(|h| h == c).ok_or_else(|| {
+                std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("{} has no column {c}", from.display()),
+                )
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let mut out = String::with_capacity(text.len() / 2);
+    out.push_str(&columns.join(","));
+    out.push('\n');
+    for line in lines.filter(|l| !l.is_empty()) {
+        let fields: Vec<&str> = line.split(',').collect();
+        let row: Vec<&str> = picks
+            .iter()
+            .map(|&k| fields.get(k).copied().unwrap_or(""))
+            .collect();
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    std::fs::write(to, out)
 }
 
 /// Files of a finished point that `--export` copies (the ones that exist).
@@ -49,6 +94,7 @@ fn export(
     table: &std::path::Path,
     dest: &std::path::Path,
     extra: &[String],
+    masses: bool,
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dest.join("points"))?;
     std::fs::copy(layout.manifest(), dest.join("manifest.json"))?;
@@ -72,6 +118,11 @@ fn export(
             if source.is_file() {
                 std::fs::copy(&source, to.join(file))?;
             }
+        }
+        let fragments = from.join("fragments.csv");
+        // the full table of --export-extra fragments.csv wins
+        if masses && fragments.is_file() && !extra.iter().any(|f| f == "fragments.csv") {
+            copy_columns(&fragments, &to.join("fragments.csv"), MASS_COLUMNS)?;
         }
     }
     Ok(())
@@ -174,11 +225,17 @@ pub fn collect(args: &CollectArgs) -> Result<(), Failure> {
             &out,
             dest,
             &args.export_extra,
+            args.export_masses,
         )
         .map_err(|e| Failure::run(format!("cannot export to {}: {e}", dest.display())))?;
         println!(
-            "exported {} points (summary, fragment history) to {}",
+            "exported {} points (summary, fragment history{}) to {}",
             finished.len(),
+            if args.export_masses {
+                ", fragment masses"
+            } else {
+                ""
+            },
             dest.display()
         );
     }
