@@ -8,13 +8,13 @@
 //! height on the interface, the interface beams ordered by height, and the beam
 //! stresses at the moment the crack tip first reaches half the depth.
 //!
-//! Open:
-//! - energy bookkeeping of the contact and damping dissipation (the time series
-//!   reports the kinetic energy and the beams' elastic energy only);
-//! - in the stretching limit the last beams at the top are compressed and, under
-//!   the brittle rule, never break: the run then ends by `run.stop_force_fraction`
-//!   ("unloaded") rather than by a complete cut; whether the source continues
-//!   (and how the halves' contact is meant to behave) is open.
+//! A run ends as the source's do: when the bar is cut through, or when it has
+//! relaxed (no break while the plate travels `run.relax_travel_cells` cells,
+//! and a kinetic energy below
+//! `run.relax_kinetic_fraction` of the elastic energy at the peak).
+//!
+//! Open: energy bookkeeping of the contact and damping dissipation (the time
+//! series reports the kinetic energy and the beams' elastic energy only).
 
 use glam::DVec2;
 use shatter_core::rng::Streams;
@@ -47,8 +47,12 @@ pub enum BendError {
 pub enum StopReason {
     /// No intact beam crosses the weak interface.
     CutThrough,
+    /// After the peak and at least one break, no beam broke while the plate
+    /// travelled `run.relax_travel_cells` cells and the kinetic energy fell below
+    /// `run.relax_kinetic_fraction` of the elastic energy at the peak.
+    Relaxed,
     /// After the peak and at least one break, the plate force fell below
-    /// `run.stop_force_fraction` of the peak: the crack has unloaded the bar.
+    /// `run.stop_force_fraction` of the peak (an option, off by default).
     Unloaded,
     /// `run.max_time` reached.
     MaxTime,
@@ -58,6 +62,7 @@ impl StopReason {
     pub fn as_str(self) -> &'static str {
         match self {
             StopReason::CutThrough => "cut_through",
+            StopReason::Relaxed => "relaxed",
             StopReason::Unloaded => "unloaded",
             StopReason::MaxTime => "max_time",
         }
@@ -74,8 +79,11 @@ pub struct Bend {
     pub edge_length: Vec<f64>,
     /// Broken interface beams so far.
     pub broken: usize,
-    /// Largest plate force so far (N), its time and step, and the number of
-    /// interface beams broken by then (breaks of the peak step included).
+    /// The fracture peak: the largest plate force (N) until the crack tip
+    /// first reaches half the depth (after that the force of two halves
+    /// pressed onto the supports is not the fracture's), its time and step,
+    /// and the number of interface beams broken by then (breaks of the peak
+    /// step included).
     pub peak_force: f64,
     pub peak_time: f64,
     pub peak_step: u64,
@@ -90,6 +98,21 @@ pub struct Bend {
     pub omega_max: f64,
     pub max_time: f64,
     pub stop_force_fraction: f64,
+    /// Steps without a break after which a run with little kinetic energy
+    /// has relaxed: the loading plate's travel of `run.relax_travel_cells`
+    /// cells, in steps.
+    pub relax_steps: u64,
+    pub relax_kinetic_fraction: f64,
+    /// The beams' elastic energy at the last energy sample at or before the
+    /// peak step (J; samples are the rows of `timeseries.csv`).
+    pub elastic_energy_at_peak: f64,
+    /// The largest kinetic energy sampled after the peak step (J).
+    pub max_kinetic_after_peak: f64,
+    /// Steps between energy samples (`output.timeseries_interval` / dt).
+    pub energy_every: u64,
+    /// Whether the last energy sample found the bar relaxed.
+    relaxed: bool,
+    last_sample_elastic: f64,
     pub speed: f64,
     /// Depth L_c of the bar (m).
     pub depth: f64,
@@ -210,9 +233,16 @@ impl Bend {
             friction_coefficient: mu,
             friction: mu > 0.0,
         };
+        // The plates touch the bar by the overlap force alone (docs/model.md
+        // §2.5: they "interact with the particles of the bar via the overlap
+        // force"): no damping, no friction.
         let plate_contact = ContactLaw2 {
             youngs_modulus: p.youngs_modulus,
-            ..contact
+            thickness: b.thickness,
+            normal_damping: 0.0,
+            tangential_damping: 0.0,
+            friction_coefficient: 0.0,
+            friction: false,
         };
         let params = StepParams {
             dt: 0.0,
@@ -267,6 +297,15 @@ impl Bend {
             omega_max,
             max_time: cfg.run.max_time,
             stop_force_fraction: cfg.run.stop_force_fraction,
+            relax_steps: (cfg.run.relax_travel_cells * lp / p.velocity / dt)
+                .round()
+                .max(1.0) as u64,
+            relax_kinetic_fraction: cfg.run.relax_kinetic_fraction,
+            elastic_energy_at_peak: 0.0,
+            max_kinetic_after_peak: 0.0,
+            energy_every: ((cfg.output.timeseries_interval / dt).round() as u64).max(1),
+            relaxed: false,
+            last_sample_elastic: 0.0,
             speed: p.velocity,
             depth,
             interface_order,
@@ -289,13 +328,50 @@ impl Bend {
             self.advance_tip();
         }
         let force = self.plate_force();
-        if force > self.peak_force {
+        if force > self.peak_force && self.half_height_step.is_none() {
             self.peak_force = force;
             self.peak_time = self.solid.time;
             self.peak_step = self.solid.step;
             self.broken_at_peak = self.broken;
+            self.elastic_energy_at_peak = self.last_sample_elastic;
+            self.max_kinetic_after_peak = 0.0;
+        }
+        if self.solid.step.is_multiple_of(self.energy_every) {
+            self.sample_energies();
         }
         Ok(())
+    }
+
+    /// The kinetic and the beams' elastic energy now (J); updates the
+    /// energies at and after the peak and decides whether the bar has
+    /// relaxed. [`Bend::step`] calls it every `energy_every` steps, at the
+    /// rows of `timeseries.csv`.
+    fn sample_energies(&mut self) -> (f64, f64) {
+        let kinetic = self.solid.kinetic_energy();
+        let elastic = self.solid.elastic_energy();
+        let step = self.solid.step;
+        self.last_sample_elastic = elastic;
+        if step == self.peak_step {
+            self.elastic_energy_at_peak = elastic;
+        } else if step > self.peak_step {
+            self.max_kinetic_after_peak = self.max_kinetic_after_peak.max(kinetic);
+        }
+        let last_break = self.break_steps.last().copied().unwrap_or(0);
+        self.relaxed = self.broken > 0
+            && step > self.peak_step
+            && step - last_break >= self.relax_steps
+            && kinetic < self.relax_kinetic_fraction * self.elastic_energy_at_peak;
+        (kinetic, elastic)
+    }
+
+    /// The largest kinetic energy after the peak over the elastic energy at
+    /// the peak (1): small when the plate, not inertia, drives the crack.
+    pub fn kinetic_ratio_after_peak(&self) -> f64 {
+        if self.elastic_energy_at_peak > 0.0 {
+            self.max_kinetic_after_peak / self.elastic_energy_at_peak
+        } else {
+            f64::NAN
+        }
     }
 
     /// Moves the crack tip past the broken beams and records the step at
@@ -358,7 +434,10 @@ impl Bend {
     pub fn stop_reason(&self) -> Option<StopReason> {
         if self.broken >= self.interface_beams() {
             Some(StopReason::CutThrough)
-        } else if self.broken > 0
+        } else if self.relaxed {
+            Some(StopReason::Relaxed)
+        } else if self.stop_force_fraction > 0.0
+            && self.broken > 0
             && self.solid.step > self.peak_step
             && self.plate_force() < self.stop_force_fraction * self.peak_force
         {

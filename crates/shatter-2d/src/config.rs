@@ -117,6 +117,8 @@ pub struct RunConfig {
     pub integrator: Scheme,
     pub steps_per_period: f64,
     pub max_time: f64,
+    pub relax_travel_cells: f64,
+    pub relax_kinetic_fraction: f64,
     pub stop_force_fraction: f64,
     pub neighbour_skin_cells: f64,
 }
@@ -239,6 +241,14 @@ impl Validate for BendConfig {
             ));
         }
         positive(&mut out, "run.max_time", r.max_time);
+        positive(&mut out, "run.relax_travel_cells", r.relax_travel_cells);
+        if !(r.relax_kinetic_fraction > 0.0 && r.relax_kinetic_fraction < 1.0) {
+            out.push(Invalid::new(
+                "run.relax_kinetic_fraction",
+                r.relax_kinetic_fraction,
+                "a number in (0, 1)",
+            ));
+        }
         if !(0.0..1.0).contains(&r.stop_force_fraction) {
             out.push(Invalid::new(
                 "run.stop_force_fraction",

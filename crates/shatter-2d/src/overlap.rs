@@ -873,6 +873,15 @@ pub fn reduced_mass(m_i: f64, m_j: f64) -> f64 {
     }
 }
 
+/// The normal force of a contact from its elastic part F_e ≥ 0 and its
+/// damping part F_d: max(F_e + F_d, 0). A contact only pushes (docs/model.md
+/// §2.2: overlapping polygons "exert repulsive forces"); a separating contact
+/// whose damping exceeds the elastic part carries no normal force.
+#[inline]
+pub fn repulsive_normal(elastic: f64, damping: f64) -> f64 {
+    (elastic + damping).max(0.0)
+}
+
 /// Parameters of the 2D contact law.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ContactLaw2 {
@@ -936,9 +945,11 @@ pub struct ContactLoads2 {
 /// (including the spins) and m* = [`reduced_mass`]:
 /// - elastic: F_e = Y A t / L_c ([`overlap_force`]) along n;
 /// - normal damping: F_d = −γ_n m* (v_ij·n) n;
-/// - friction: F_s = −min(γ_t m* |v_s|, μ |F_N|) v̂_s, v_s = v_ij − (v_ij·n) n,
-///   F_N = F_e + F_d·n (the Coulomb cap is μ times the normal force, as in the 3D
-///   law of docs/model.md §3.2);
+/// - the normal force F_N = max(F_e + F_d·n, 0) ([`repulsive_normal`]): never
+///   attractive;
+/// - friction: F_s = −min(γ_t m* |v_s|, μ F_N) v̂_s, v_s = v_ij − (v_ij·n) n
+///   (the Coulomb cap is μ times the normal force, as in the 3D law of
+///   docs/model.md §3.2);
 /// - torques about the centroids: τ_i = (P − c_i) × F, τ_j = (P − c_j) × (−F).
 ///
 /// Both forces act at P, so the total force is zero exactly and the total torque
@@ -965,16 +976,17 @@ pub fn contact_loads(
     let m_star = reduced_mass(body_i.mass, body_j.mass);
     let v = body_i.velocity_at(geometry.point) - body_j.velocity_at(geometry.point);
     let vn = v.dot(n);
-    let damping = -law.normal_damping * m_star * vn;
-    let normal = elastic + damping;
+    // Overlapping polygons only push: the damping may cancel the elastic
+    // part of a separating contact, never turn it into a pull.
+    let normal = repulsive_normal(elastic, -law.normal_damping * m_star * vn);
     let mut force = normal * n;
-    let mut dissipation = -damping * vn;
+    let mut dissipation = -(normal - elastic) * vn;
     if law.friction {
         let slip = v - vn * n;
         let slip_speed = slip.length();
         if slip_speed > 0.0 {
             let magnitude = (law.tangential_damping * m_star * slip_speed)
-                .min(law.friction_coefficient * normal.abs());
+                .min(law.friction_coefficient * normal);
             force -= magnitude * (slip / slip_speed);
             dissipation += magnitude * slip_speed;
         }

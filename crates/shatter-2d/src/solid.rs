@@ -226,7 +226,8 @@ pub struct StepParams {
     pub plate_contact: ContactLaw2,
     /// η (s) of the stiffness-proportional beam damping ([`beam_damping_loads`]).
     pub beam_damping: f64,
-    /// γ_b (1/s) of the background damping.
+    /// γ_b (1/s) of the background damping, on the motion relative to the
+    /// rigid-body motion of all polygons ([`RigidMotion`]).
     pub background_damping: f64,
     /// Margin of the candidate lists (m).
     pub skin: f64,
@@ -337,6 +338,61 @@ pub struct Solid {
     angular_acceleration: Vec<f64>,
     /// Wall time spent in each stage of the step.
     pub timers: StageTimers,
+}
+
+/// The rigid-body motion of a set of polygons: the translation of their
+/// centre of mass and the rotation about it that carry their total momentum
+/// and angular momentum.
+///
+/// # Model
+/// With M = Σ m_k, X = Σ m_k x_k / M, r_k = x_k − X:
+/// V = Σ m_k v_k / M, Ω = L / I, L = Σ (m_k r_k × v_k + I_k ω_k),
+/// I = Σ (m_k |r_k|² + I_k); the rigid velocity field is V + Ω ẑ × r.
+/// The background damping acts on the motion relative to it,
+/// F_k = −γ_b m_k (v_k − V − Ω ẑ × r_k), τ_k = −γ_b I_k (ω_k − Ω)
+/// (docs/model.md §2.4): its total force and total torque vanish by
+/// construction, so it damps every deformation of the bar (the slow bending
+/// modes with the damping ratio γ_b/(2ω)) but neither drags the bar through
+/// the lab nor resists the plates. Summed in index order, so the result does
+/// not depend on the thread count.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RigidMotion {
+    /// Centre of mass X (m).
+    pub centre: DVec2,
+    /// Velocity V of the centre of mass (m/s).
+    pub velocity: DVec2,
+    /// Angular velocity Ω about it (rad/s).
+    pub angular_velocity: f64,
+}
+
+impl RigidMotion {
+    /// The rigid motion of polygons at `x` with velocities `v`, spins `w`,
+    /// masses and moments of inertia (about their centroids).
+    pub fn of(x: &[DVec2], v: &[DVec2], w: &[f64], mass: &[f64], inertia: &[f64]) -> Self {
+        let total: f64 = mass.iter().sum();
+        if !(total > 0.0 && total.is_finite()) {
+            return RigidMotion::default();
+        }
+        let centre = x.iter().zip(mass).map(|(x, m)| *m * *x).sum::<DVec2>() / total;
+        let velocity = v.iter().zip(mass).map(|(v, m)| *m * *v).sum::<DVec2>() / total;
+        let (mut spin, mut moment) = (0.0, 0.0);
+        for k in 0..x.len() {
+            let r = x[k] - centre;
+            spin += mass[k] * r.perp_dot(v[k] - velocity) + inertia[k] * w[k];
+            moment += mass[k] * r.length_squared() + inertia[k];
+        }
+        RigidMotion {
+            centre,
+            velocity,
+            angular_velocity: if moment > 0.0 { spin / moment } else { 0.0 },
+        }
+    }
+
+    /// The rigid velocity at `point`: V + Ω ẑ × (point − X).
+    #[inline]
+    pub fn velocity_at(&self, point: DVec2) -> DVec2 {
+        self.velocity + self.angular_velocity * (point - self.centre).perp()
+    }
 }
 
 /// Wall time per stage of [`Solid::step`] (s), for benchmarks.
@@ -1024,6 +1080,12 @@ impl Solid {
             (&self.beam_adjacency, &c.pair_adjacency, &c.plate_adjacency);
         let gamma = self.params.background_damping;
         let (v, w, mass, inertia) = (&p.translation.v, &p.rotation.v, &p.mass, &p.inertia);
+        let x = &p.translation.x;
+        let rigid = if gamma > 0.0 {
+            RigidMotion::of(x, v, w, mass, inertia)
+        } else {
+            RigidMotion::default()
+        };
         // The side's share without a branch (the sides alternate at random):
         // ±1 times the force is exact, as the negation.
         let side = |load: &PairLoad, is_i: bool| {
@@ -1037,8 +1099,10 @@ impl Solid {
             .enumerate()
             .with_min_len(MIN_PAR_LEN)
             .for_each(|(k, (force, torque))| {
-                let mut f = -gamma * mass[k] * v[k];
-                let mut t = -gamma * inertia[k] * w[k];
+                // background damping of the motion relative to the bar's
+                // rigid-body motion ([`RigidMotion`])
+                let mut f = -gamma * mass[k] * (v[k] - rigid.velocity_at(x[k]));
+                let mut t = -gamma * inertia[k] * (w[k] - rigid.angular_velocity);
                 for &(index, is_i) in beam_adj.of(k) {
                     let (df, dt) = side(&beam_load[index as usize], is_i);
                     f += df;

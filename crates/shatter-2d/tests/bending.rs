@@ -77,6 +77,59 @@ fn momentum_is_conserved_without_plates_and_background_damping() {
     );
 }
 
+/// The background damping acts on the motion relative to the bar's rigid-body
+/// motion (docs/model.md §2.4): it conserves momentum and angular momentum,
+/// it leaves a rigid translation and rotation of the free bar untouched, and
+/// it drains the energy of everything else.
+#[test]
+fn background_damping_of_relative_motion_conserves_momenta_and_spares_rigid_motion() {
+    let mut cfg = small_config();
+    cfg.damping.background_damping = 2.0e5;
+    cfg.plates.velocity = 1e-30;
+    let mut bend = Bend::new(&cfg).unwrap();
+    for plate in &mut bend.solid.plates {
+        plate.initial_position.y += 1.0;
+    }
+    let n = bend.solid.len();
+    let x: Vec<DVec2> = bend.solid.polygons.translation.x.clone();
+    let centre = x.iter().copied().sum::<DVec2>() / n as f64;
+    // A rigid motion: translation (3, −1) m/s and rotation 50 rad/s about the
+    // centre, plus a deformation field on top.
+    let (velocity, spin) = (DVec2::new(3.0, -1.0), 50.0);
+    for (k, xk) in x.iter().enumerate() {
+        let s = (k as f64 * 0.618).fract() - 0.5;
+        let c = (k as f64 * 0.414).fract() - 0.5;
+        let rigid = velocity + spin * (*xk - centre).perp();
+        bend.solid
+            .set_velocity(k, rigid + DVec2::new(s, c) * 2.0, spin + 100.0 * (s - c));
+    }
+    let p0 = bend.solid.momentum();
+    let l0 = bend.solid.angular_momentum();
+    let e0 = bend.solid.kinetic_energy();
+    for _ in 0..500 {
+        bend.step().unwrap();
+    }
+    let p1 = bend.solid.momentum();
+    let l1 = bend.solid.angular_momentum();
+    let scale: f64 = bend.solid.polygons.mass.iter().sum::<f64>() * 4.0;
+    assert!((p1 - p0).length() < 1e-12 * scale, "momentum {p0} -> {p1}");
+    assert!(
+        (l1 - l0).abs() < 1e-10 * scale * 0.024,
+        "angular momentum {l0} -> {l1}"
+    );
+    // The deformation is damped (ζ ≥ 1 for the slow modes at γ_b = 2e5 1/s
+    // over 500 steps ≈ 1e-5 s, γ_b t ≈ 2): the kinetic energy tends to the
+    // rigid motion's, which stays.
+    let m: f64 = bend.solid.polygons.mass.iter().sum();
+    let rigid_floor = 0.5 * m * velocity.length_squared();
+    let e1 = bend.solid.kinetic_energy();
+    assert!(e1 < e0, "kinetic energy {e0} -> {e1}");
+    assert!(
+        e1 > rigid_floor,
+        "the rigid motion must stay: {e1} < {rigid_floor}"
+    );
+}
+
 /// Runs to the end; the plate forces of every step and the break events.
 fn run(cfg: &BendConfig) -> (Bend, Vec<f64>, Vec<String>) {
     let mut bend = Bend::new(cfg).unwrap();
@@ -115,11 +168,23 @@ fn force_rises_peaks_and_falls() {
         peak > steps / 20 && peak < steps - steps / 20,
         "peak at {peak} of {steps}"
     );
-    let last = *forces.last().unwrap();
+    // The crack unloads the bar: after the peak the force falls well below it
+    // (later the halves may press onto the supports again, and the last,
+    // compressed, beams of the stretching limit may never break).
+    let lowest = forces[peak..].iter().copied().fold(f64::INFINITY, f64::min);
     assert!(
-        last < 0.5 * bend.peak_force || bend.broken == bend.interface_beams(),
-        "final force {last} vs peak {}",
+        lowest < 0.7 * bend.peak_force,
+        "lowest force after the peak {lowest} vs peak {}",
         bend.peak_force
+    );
+    // The source's end: cut through, or relaxed (docs/model.md §2.5).
+    assert!(
+        matches!(
+            bend.stop_reason(),
+            Some(StopReason::CutThrough | StopReason::Relaxed)
+        ),
+        "{:?}",
+        bend.stop_reason()
     );
     assert!(bend.broken > 0);
 }

@@ -316,6 +316,76 @@ fn damping_and_friction() {
     assert!(sliding.dissipation > 0.0);
 }
 
+/// A contact never pulls (docs/model.md §2.2, "exert repulsive forces"): two
+/// polygons pulled apart fast through a shrinking overlap, at zero overlap and
+/// beyond, get a normal force ≥ 0 at every stage, and exactly zero where the
+/// damping of the separation exceeds the elastic part (which would pull
+/// without the clamp); the dissipation stays ≥ 0, and friction has no normal
+/// force to act with.
+#[test]
+fn a_pair_pulled_apart_through_zero_overlap_is_never_attracted() {
+    let l = 1e-3;
+    let i = square((0.0, 0.0), (l, l));
+    let body = |p: &ConvexPolygon, v: DVec2| BodyState2 {
+        centroid: p.centroid(),
+        velocity: v,
+        angular_velocity: 0.0,
+        mass: 3e-6,
+        equivalent_diameter: p.equivalent_diameter(),
+    };
+    let mut clamped = 0;
+    // j's left edge at x = 0.996 l … 1.0 l (overlap width 4 µm … 0, elastic
+    // part ≈ 8.2e6 N/m × width: 33 N … 0), then apart.
+    for k in 0..=12 {
+        let left = (0.996 + 0.0004 * k as f64) * l;
+        let j = square((left, -0.2 * l), (left + l, 1.2 * l));
+        // i moves away from j (−x) at 50 m/s, sliding along the line as well.
+        let contact = polygon_contact(
+            i.vertices(),
+            j.vertices(),
+            &body(&i, DVec2::new(-50.0, 5.0)),
+            &body(&j, DVec2::ZERO),
+            &law(true),
+            &Tolerances::default(),
+        );
+        let Some((g, loads)) = contact else {
+            assert!(
+                left >= l * (1.0 - 1e-12),
+                "no contact at overlap {}",
+                (l - left) / l
+            );
+            continue;
+        };
+        assert_eq!(g.normal, DVec2::new(-1.0, 0.0));
+        // the normal component along n (from j toward i) is never negative
+        let normal = loads.force.dot(g.normal);
+        assert!(
+            normal >= 0.0,
+            "pulls at overlap {}: {loads:?}",
+            (l - left) / l
+        );
+        assert!(loads.dissipation >= 0.0, "{loads:?}");
+        // damping of the separation: γ_n m* v = 2e5 · 1.5e-6 · 50 = 15 N
+        let elastic_plus_damping = loads.elastic - 2e5 * 1.5e-6 * 50.0;
+        if elastic_plus_damping < 0.0 {
+            assert_eq!(loads.force, DVec2::ZERO, "clamped contacts carry nothing");
+            clamped += 1;
+        } else {
+            assert!((normal - elastic_plus_damping).abs() < 1e-9 * loads.elastic);
+        }
+    }
+    assert!(
+        clamped >= 3,
+        "the test must reach the clamped range ({clamped})"
+    );
+    assert_eq!(
+        shatter_2d::overlap::repulsive_normal(2.0, -3.0),
+        0.0,
+        "max(F_e + F_d, 0)"
+    );
+    assert_eq!(shatter_2d::overlap::repulsive_normal(2.0, -0.5), 1.5);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
 

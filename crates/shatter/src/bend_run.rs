@@ -113,10 +113,16 @@ fn print_summary(s: &serde_json::Value, dir: &Path) {
         s["damage_before_peak"].as_f64().unwrap_or(0.0)
     );
     println!(
-        "  broken / bursts      {} / {} (t_corr = {:.3e} s)",
+        "  broken / bursts      {} / {} (t_corr = {:.3e} s = {} dt = {:.2} l_p/c)",
         s["broken_interface_beams"],
         s["bursts"],
-        s["t_corr"].as_f64().unwrap_or(0.0)
+        s["t_corr"].as_f64().unwrap_or(0.0),
+        s["t_corr_steps"],
+        s["t_corr_over_transfer_time"].as_f64().unwrap_or(f64::NAN)
+    );
+    println!(
+        "  kinetic energy       at most {:.3} of the elastic energy at the peak, after it",
+        s["kinetic_ratio_after_peak"].as_f64().unwrap_or(f64::NAN)
     );
     println!(
         "  wall time            {:.1} s ({:.0} steps/s)",
@@ -260,16 +266,28 @@ fn write_half_height(
 }
 
 fn timeseries_row(bend: &Bend, table: &mut CsvTable) -> Result<(), Failure> {
+    let (kinetic, elastic) = (bend.solid.kinetic_energy(), bend.solid.elastic_energy());
     table.row(&[
         Field::U64(bend.solid.step),
         Field::F64(bend.solid.time),
         Field::F64(bend.plate_force()),
         Field::F64(bend.plate_displacement()),
         Field::F64(bend.interface_damage()),
-        Field::F64(bend.solid.kinetic_energy()),
-        Field::F64(bend.solid.elastic_energy()),
+        Field::F64(kinetic),
+        Field::F64(elastic),
     ])?;
     Ok(())
+}
+
+/// The load-transfer time l_p/c (s): how long a wave takes to cross one
+/// cell, with c = √(E/ρ) of the beams' Young's modulus and the polygons'
+/// density, the nominal wave speed of the lattice (at the defaults 1826 m/s;
+/// the measured longitudinal speed is 1650 m/s in tension, docs/calibration.md).
+/// The burst window t_corr is reported in these units as well
+/// (docs/experiments.md A3).
+pub fn load_transfer_time(cfg: &BendConfig) -> f64 {
+    let c = (cfg.material.beam_youngs_modulus / cfg.material.density).sqrt();
+    cfg.bar.cell_size / c
 }
 
 /// Runs the experiment into `dir` and returns the summary.
@@ -375,6 +393,7 @@ pub fn execute(
         stop.map_or("interrupted", StopReason::as_str)
     };
     let t_corr = cfg.output.burst_correlation_steps * dt;
+    let transfer = load_transfer_time(cfg);
     let mut summary = json!({
         "shatter_version": version,
         "shatter_commit": env!("SHATTER_COMMIT"),
@@ -394,10 +413,16 @@ pub fn execute(
         "peak_time": bend.peak_time,
         "peak_step": bend.peak_step,
         "peak_displacement": bend.speed * bend.peak_time,
+        "elastic_energy_at_peak": bend.elastic_energy_at_peak,
+        "max_kinetic_energy_after_peak": bend.max_kinetic_after_peak,
+        "kinetic_ratio_after_peak": bend.kinetic_ratio_after_peak(),
         "damage_before_peak": bend.damage_before_peak(),
         "broken_before_peak": bend.broken_at_peak,
         "bursts": count_bursts(&bend.break_steps, cfg.output.burst_correlation_steps),
         "t_corr": t_corr,
+        "t_corr_steps": cfg.output.burst_correlation_steps,
+        "load_transfer_time": transfer,
+        "t_corr_over_transfer_time": t_corr / transfer,
         "max_breaks_per_step": bend.max_breaks_per_step,
         "last_break_time": bend.break_steps.last().map(|&s| s as f64 * dt),
         "final_plate_force": bend.plate_force(),

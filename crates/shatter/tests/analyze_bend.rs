@@ -401,6 +401,8 @@ fn a_tiny_real_bend_run_goes_through_bend_all() {
             "--set",
             "plates.support_inset_cells=3",
             "--set",
+            "plates.velocity=2.0",
+            "--set",
             "run.max_time=3.2e-4",
             "--set",
             "output.snapshot_interval=0",
