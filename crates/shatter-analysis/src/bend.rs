@@ -19,7 +19,10 @@
 //!
 //! Conventions chosen here, where the source leaves them open (docs/experiments.md part A):
 //! - **A1** mean curves: each run's F/F_max is interpolated linearly on a
-//!   common grid of t/t_peak and averaged over the runs that reach that point.
+//!   common grid of t/t_peak and averaged over all runs of the group; a run
+//!   that ended before a grid point counts there with its last F/F_max (its
+//!   state when it ended: ≈ 0 once cut through, the force it relaxed at
+//!   otherwise), and the row counts those runs (`ended`).
 //! - **A3** distributions: sizes Δ and durations of the *kept* bursts; durations
 //!   of zero steps (single-step bursts) cannot enter logarithmic bins and are
 //!   counted apart; waiting times as set by [`WaitingTimes`]. Exponents by the
@@ -440,8 +443,11 @@ pub struct MeanForceRow {
     pub weibull_shape: f64,
     /// t / t_peak.
     pub time_over_peak: f64,
-    /// Runs that reach this t / t_peak.
+    /// Runs averaged: all of the group's.
     pub runs: usize,
+    /// Of them, the runs that ended before this t / t_peak and count with
+    /// their last F / F_max.
+    pub ended: usize,
     /// Mean F / F_max.
     pub force_over_max: f64,
     /// Its standard error.
@@ -542,10 +548,23 @@ pub fn bend_force(runs: &[BendRun], options: &BendOptions) -> Result<ForceAnalys
         let n = options.force_grid;
         for k in 0..n {
             let u = u_max * k as f64 / (n - 1) as f64;
+            // Every run of the group counts at every u: a run that has ended
+            // before u keeps its last F/F_max (so the mean never jumps when a
+            // run drops out); `ended` says how many did.
+            let mut ended = 0;
             let values: Vec<f64> = g
                 .runs
                 .iter()
-                .filter_map(|&i| interpolate(&scaled[i].0, &scaled[i].1, u))
+                .filter_map(|&i| {
+                    let (us, fs) = &scaled[i];
+                    match us.last() {
+                        Some(&last) if u > last => {
+                            ended += 1;
+                            fs.last().copied()
+                        }
+                        _ => interpolate(us, fs, u),
+                    }
+                })
                 .collect();
             if values.is_empty() {
                 continue;
@@ -557,6 +576,7 @@ pub fn bend_force(runs: &[BendRun], options: &BendOptions) -> Result<ForceAnalys
                 weibull_shape: g.weibull_shape,
                 time_over_peak: u,
                 runs: m.n,
+                ended,
                 force_over_max: m.mean,
                 force_over_max_err: m.se,
             });
@@ -2620,6 +2640,42 @@ mod tests {
         assert!((m.time_over_peak - 0.5).abs() < 1e-12);
         assert!((m.force_over_max - 0.5).abs() < 1e-12);
         assert_eq!((m.runs, m.force_over_max_err), (2, 0.0));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A run that ended early counts in the mean with its last F/F_max, so
+    /// the mean covers every run of the group at every t/t_peak.
+    #[test]
+    fn ended_runs_count_with_their_last_force() {
+        let dir = scratch("force_ended");
+        let a = sequence().write(&dir.join("a"));
+        let b_dir = dir.join("b");
+        Synthetic::new("stretching", 3.0, 2).write(&b_dir);
+        // b ends at t = 1.5e-4 (t/t_peak = 1.5) with F = 5 = F_max/2
+        let mut ts = String::from("step,time,plate_force\n");
+        for k in 0..=15 {
+            let f = if k <= 10 { k as f64 } else { 20.0 - k as f64 };
+            writeln!(ts, "{},{},{f}", k * 1000, k as f64 * 1e-5).unwrap();
+        }
+        std::fs::write(b_dir.join("timeseries.csv"), ts).unwrap();
+        let b = read_bend_run(&b_dir, "synthetic").unwrap();
+        let o = BendOptions {
+            force_grid: 21,
+            ..BendOptions::default()
+        };
+        let f = bend_force(&[a, b], &o).unwrap();
+        let at = |u: f64| {
+            f.means
+                .iter()
+                .find(|m| (m.time_over_peak - u).abs() < 1e-9)
+                .unwrap()
+        };
+        assert_eq!((at(1.0).runs, at(1.0).ended), (2, 0));
+        assert!((at(1.0).force_over_max - 1.0).abs() < 1e-12);
+        // at t/t_peak = 1.8: a has F/F_max = 0.2, b ended at 0.5
+        let late = at(1.8);
+        assert_eq!((late.runs, late.ended), (2, 1));
+        assert!((late.force_over_max - 0.35).abs() < 1e-12, "{late:?}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -754,6 +754,7 @@ fn bend_plots() {
                 weibull_shape: 2.0,
                 time_over_peak: k as f64 / 10.0,
                 runs: 2,
+                ended: 0,
                 force_over_max: curve(&runs[0], k).force_over_max,
                 force_over_max_err: 0.01,
             })
