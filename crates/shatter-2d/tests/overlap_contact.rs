@@ -259,23 +259,27 @@ fn law(friction: bool) -> ContactLaw2 {
     }
 }
 
-#[test]
-fn damping_and_friction() {
-    let l = 1e-3;
-    let i = square((0.0, 0.0), (l, l));
-    let j = square((0.9 * l, -0.2 * l), (1.9 * l, 1.2 * l));
-    let body = |p: &ConvexPolygon, v: DVec2| BodyState2 {
+/// A polygon of 3 mg moving at `v` without spin.
+fn small_body(p: &ConvexPolygon, v: DVec2) -> BodyState2 {
+    BodyState2 {
         centroid: p.centroid(),
         velocity: v,
         angular_velocity: 0.0,
         mass: 3e-6,
         equivalent_diameter: p.equivalent_diameter(),
-    };
+    }
+}
+
+#[test]
+fn damping_and_friction() {
+    let l = 1e-3;
+    let i = square((0.0, 0.0), (l, l));
+    let j = square((0.9 * l, -0.2 * l), (1.9 * l, 1.2 * l));
     let at_rest = polygon_contact(
         i.vertices(),
         j.vertices(),
-        &body(&i, DVec2::ZERO),
-        &body(&j, DVec2::ZERO),
+        &small_body(&i, DVec2::ZERO),
+        &small_body(&j, DVec2::ZERO),
         &law(true),
         &Tolerances::default(),
     )
@@ -287,8 +291,8 @@ fn damping_and_friction() {
     let (g, approaching) = polygon_contact(
         i.vertices(),
         j.vertices(),
-        &body(&i, DVec2::new(1.0, 0.0)),
-        &body(&j, DVec2::ZERO),
+        &small_body(&i, DVec2::new(1.0, 0.0)),
+        &small_body(&j, DVec2::ZERO),
         &law(false),
         &Tolerances::default(),
     )
@@ -302,8 +306,8 @@ fn damping_and_friction() {
     let (_, sliding) = polygon_contact(
         i.vertices(),
         j.vertices(),
-        &body(&i, DVec2::new(0.0, 1e4)),
-        &body(&j, DVec2::ZERO),
+        &small_body(&i, DVec2::new(0.0, 1e4)),
+        &small_body(&j, DVec2::ZERO),
         &law(true),
         &Tolerances::default(),
     )
@@ -326,13 +330,6 @@ fn damping_and_friction() {
 fn a_pair_pulled_apart_through_zero_overlap_is_never_attracted() {
     let l = 1e-3;
     let i = square((0.0, 0.0), (l, l));
-    let body = |p: &ConvexPolygon, v: DVec2| BodyState2 {
-        centroid: p.centroid(),
-        velocity: v,
-        angular_velocity: 0.0,
-        mass: 3e-6,
-        equivalent_diameter: p.equivalent_diameter(),
-    };
     let mut clamped = 0;
     // j's left edge at x = 0.996 l … 1.0 l (overlap width 4 µm … 0, elastic
     // part ≈ 8.2e6 N/m × width: 33 N … 0), then apart.
@@ -343,8 +340,8 @@ fn a_pair_pulled_apart_through_zero_overlap_is_never_attracted() {
         let contact = polygon_contact(
             i.vertices(),
             j.vertices(),
-            &body(&i, DVec2::new(-50.0, 5.0)),
-            &body(&j, DVec2::ZERO),
+            &small_body(&i, DVec2::new(-50.0, 5.0)),
+            &small_body(&j, DVec2::ZERO),
             &law(true),
             &Tolerances::default(),
         );
