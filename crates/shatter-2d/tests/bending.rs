@@ -147,9 +147,11 @@ fn run(cfg: &BendConfig) -> (Bend, Vec<f64>, Vec<String>) {
 
 #[test]
 fn force_rises_peaks_and_falls() {
-    let cfg = small_config();
+    let mut cfg = small_config();
+    // room for the source's end: relaxation needs one cell of plate travel
+    // without a break after the last one
+    cfg.run.max_time = 3.0e-3;
     let (bend, forces, _) = run(&cfg);
-    assert_ne!(bend.stop_reason(), Some(StopReason::MaxTime));
     let steps = forces.len();
     let peak = bend.peak_step as usize;
     eprintln!(
@@ -163,6 +165,7 @@ fn force_rises_peaks_and_falls() {
         forces.last().unwrap(),
         bend.stop_reason()
     );
+    assert_ne!(bend.stop_reason(), Some(StopReason::MaxTime));
     assert!(bend.peak_force > 0.0);
     assert!(
         peak > steps / 20 && peak < steps - steps / 20,
