@@ -22,7 +22,7 @@ use shatter_core::validate::Validate;
 use thiserror::Error;
 
 use crate::beam::BeamMaterial2;
-use crate::config::BendConfig;
+use crate::config::{BendConfig, DampingFrame};
 use crate::overlap::ContactLaw2;
 use crate::polygon::{ConvexPolygon, Tolerances};
 use crate::solid::{NewBeam, Plate, Solid, StepParams, fastest_omega};
@@ -250,6 +250,7 @@ impl Bend {
             plate_contact,
             beam_damping: 0.0,
             background_damping: cfg.damping.background_damping,
+            background_relative: cfg.damping.background_frame == DampingFrame::Relative,
             skin: cfg.run.neighbour_skin_cells * lp,
             tolerances,
         };

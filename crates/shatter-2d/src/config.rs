@@ -58,6 +58,17 @@ pub struct ContactConfig {
 pub struct DampingConfig {
     pub beam_damping_ratio: f64,
     pub background_damping: f64,
+    pub background_frame: DampingFrame,
+}
+
+/// What the background damping acts on (docs/model.md §2.4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DampingFrame {
+    /// The motion relative to the bar's rigid-body motion (the default).
+    Relative,
+    /// The lab-frame velocities: −γ_b m v, −γ_b I ω (also drags rigid motion).
+    Lab,
 }
 
 /// The Weibull scales of the thresholds (docs/experiments.md A2).

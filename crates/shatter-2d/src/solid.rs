@@ -227,8 +227,10 @@ pub struct StepParams {
     /// η (s) of the stiffness-proportional beam damping ([`beam_damping_loads`]).
     pub beam_damping: f64,
     /// γ_b (1/s) of the background damping, on the motion relative to the
-    /// rigid-body motion of all polygons ([`RigidMotion`]).
+    /// rigid-body motion of all polygons ([`RigidMotion`]), or on the
+    /// lab-frame velocities when `background_relative` is false.
     pub background_damping: f64,
+    pub background_relative: bool,
     /// Margin of the candidate lists (m).
     pub skin: f64,
     pub tolerances: Tolerances,
@@ -1081,7 +1083,7 @@ impl Solid {
         let gamma = self.params.background_damping;
         let (v, w, mass, inertia) = (&p.translation.v, &p.rotation.v, &p.mass, &p.inertia);
         let x = &p.translation.x;
-        let rigid = if gamma > 0.0 {
+        let rigid = if gamma > 0.0 && self.params.background_relative {
             RigidMotion::of(x, v, w, mass, inertia)
         } else {
             RigidMotion::default()

@@ -39,7 +39,7 @@
 use glam::DVec2;
 use shatter_2d::beam::{BeamEnd2, beam_loads};
 use shatter_2d::bending::{Bend, LOADING_PLATE};
-use shatter_2d::config::{BendConfig, Limit};
+use shatter_2d::config::{BendConfig, DampingFrame, Limit};
 use shatter_2d::overlap::{BodyState2, polygon_contact};
 
 /// Shear coefficient of a rectangular section (Timoshenko).
@@ -558,6 +558,9 @@ struct BendingRun {
 fn bending_run(cfg: &BendConfig, omega: f64) -> BendingRun {
     let mut cfg = cfg.clone();
     cfg.damping.background_damping = 2.0 * omega;
+    // lab-frame, mass-proportional: it also damps the bar's rigid bouncing on
+    // the supports, which the default damping of relative motion leaves alone
+    cfg.damping.background_frame = DampingFrame::Lab;
     let mut bend = Bend::new(&cfg).unwrap();
     let steps = (8.0 / (omega * bend.dt)).ceil() as usize;
     let mut curve = Vec::with_capacity(steps);
