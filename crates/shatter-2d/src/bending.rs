@@ -112,7 +112,8 @@ pub struct Bend {
     pub energy_every: u64,
     /// Whether the last energy sample found the bar relaxed.
     relaxed: bool,
-    last_sample_elastic: f64,
+    /// The last energy sample: step, kinetic and elastic energy (J).
+    last_sample: (u64, f64, f64),
     pub speed: f64,
     /// Depth L_c of the bar (m).
     pub depth: f64,
@@ -306,7 +307,7 @@ impl Bend {
             max_kinetic_after_peak: 0.0,
             energy_every: ((cfg.output.timeseries_interval / dt).round() as u64).max(1),
             relaxed: false,
-            last_sample_elastic: 0.0,
+            last_sample: (u64::MAX, 0.0, 0.0),
             speed: p.velocity,
             depth,
             interface_order,
@@ -334,7 +335,7 @@ impl Bend {
             self.peak_time = self.solid.time;
             self.peak_step = self.solid.step;
             self.broken_at_peak = self.broken;
-            self.elastic_energy_at_peak = self.last_sample_elastic;
+            self.elastic_energy_at_peak = self.last_sample.2;
             self.max_kinetic_after_peak = 0.0;
         }
         if self.solid.step.is_multiple_of(self.energy_every) {
@@ -343,15 +344,23 @@ impl Bend {
         Ok(())
     }
 
-    /// The kinetic and the beams' elastic energy now (J); updates the
-    /// energies at and after the peak and decides whether the bar has
-    /// relaxed. [`Bend::step`] calls it every `energy_every` steps, at the
-    /// rows of `timeseries.csv`.
-    fn sample_energies(&mut self) -> (f64, f64) {
+    /// The kinetic and the beams' elastic energy now (J): the sample of this
+    /// step when [`Bend::step`] took one, else computed.
+    pub fn energies(&self) -> (f64, f64) {
+        match self.last_sample {
+            (step, kinetic, elastic) if step == self.solid.step => (kinetic, elastic),
+            _ => (self.solid.kinetic_energy(), self.solid.elastic_energy()),
+        }
+    }
+
+    /// Samples the energies (every `energy_every` steps, the rows of
+    /// `timeseries.csv`), updates those at and after the peak and decides
+    /// whether the bar has relaxed.
+    fn sample_energies(&mut self) {
         let kinetic = self.solid.kinetic_energy();
         let elastic = self.solid.elastic_energy();
         let step = self.solid.step;
-        self.last_sample_elastic = elastic;
+        self.last_sample = (step, kinetic, elastic);
         if step == self.peak_step {
             self.elastic_energy_at_peak = elastic;
         } else if step > self.peak_step {
@@ -362,7 +371,6 @@ impl Bend {
             && step > self.peak_step
             && step - last_break >= self.relax_steps
             && kinetic < self.relax_kinetic_fraction * self.elastic_energy_at_peak;
-        (kinetic, elastic)
     }
 
     /// The largest kinetic energy after the peak over the elastic energy at

@@ -266,7 +266,7 @@ fn write_half_height(
 }
 
 fn timeseries_row(bend: &Bend, table: &mut CsvTable) -> Result<(), Failure> {
-    let (kinetic, elastic) = (bend.solid.kinetic_energy(), bend.solid.elastic_energy());
+    let (kinetic, elastic) = bend.energies();
     table.row(&[
         Field::U64(bend.solid.step),
         Field::F64(bend.solid.time),
@@ -309,7 +309,8 @@ pub fn execute(
     let mut bend = Bend::new(cfg).map_err(|e| Failure::input(e.to_string()))?;
     let built = started.elapsed().as_secs_f64();
     let dt = bend.dt;
-    let series_every = ((cfg.output.timeseries_interval / dt).round() as u64).max(1);
+    // the rows of the time series are the steps at which the bend samples its energies
+    let series_every = bend.energy_every;
     let snapshot_every = if cfg.output.snapshot_interval > 0.0 {
         ((cfg.output.snapshot_interval / dt).round() as u64).max(1)
     } else {
