@@ -251,7 +251,7 @@ impl Bend {
             plate_contact,
             beam_damping: 0.0,
             background_damping: cfg.damping.background_damping,
-            background_relative: cfg.damping.background_frame == DampingFrame::Relative,
+            background_relative: cfg.damping.background_frame != DampingFrame::Lab,
             skin: cfg.run.neighbour_skin_cells * lp,
             tolerances,
         };
@@ -266,6 +266,12 @@ impl Bend {
             cfg.run.integrator,
             params,
         );
+        if cfg.damping.background_frame == DampingFrame::Halves {
+            // the two halves, the sides of the weak interface (as the
+            // breakable beams are chosen above)
+            let halves: Vec<u32> = centroids.iter().map(|c| u32::from(c.x >= mid)).collect();
+            solid.set_damping_bodies(&halves);
+        }
         let omega_max = fastest_omega(
             &solid.polygons.mass,
             &solid.polygons.inertia,

@@ -65,8 +65,11 @@ pub struct DampingConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DampingFrame {
-    /// The motion relative to the bar's rigid-body motion (the default).
+    /// The motion relative to the bar's rigid-body motion.
     Relative,
+    /// The motion of each half of the bar (the polygons on either side of
+    /// the weak interface) relative to that half's rigid-body motion.
+    Halves,
     /// The lab-frame velocities: −γ_b m v, −γ_b I ω (also drags rigid motion).
     Lab,
 }

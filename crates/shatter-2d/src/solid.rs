@@ -340,6 +340,12 @@ pub struct Solid {
     angular_acceleration: Vec<f64>,
     /// Wall time spent in each stage of the step.
     pub timers: StageTimers,
+    /// Body of each polygon for the relative background damping: the
+    /// damping acts on the motion relative to the rigid motion of the
+    /// polygon's body ([`Solid::set_damping_bodies`]; all 0 by default).
+    damping_body: Vec<u32>,
+    /// Rigid motion of each body (scratch of the step).
+    body_motion: Vec<RigidMotion>,
 }
 
 /// The rigid-body motion of a set of polygons: the translation of their
@@ -387,6 +393,60 @@ impl RigidMotion {
             centre,
             velocity,
             angular_velocity: if moment > 0.0 { spin / moment } else { 0.0 },
+        }
+    }
+
+    /// The rigid motion of each body of polygons: `body[k]` is the body of
+    /// polygon k, `out` gets one [`RigidMotion`] per body (its length is the
+    /// number of bodies and is kept). Each body's sums run in index order,
+    /// as in [`RigidMotion::of`], so the result is the same for every thread
+    /// count; a body of one label only gives [`RigidMotion::of`] exactly.
+    pub fn of_bodies(
+        body: &[u32],
+        x: &[DVec2],
+        v: &[DVec2],
+        w: &[f64],
+        mass: &[f64],
+        inertia: &[f64],
+        out: &mut [RigidMotion],
+    ) {
+        if out.len() == 1 {
+            out[0] = RigidMotion::of(x, v, w, mass, inertia);
+            return;
+        }
+        // total mass, Σ m x, Σ m v per body; then Σ spin and Σ moment
+        let n = out.len();
+        let mut total = [0.0f64; 8];
+        let mut moments = [(DVec2::ZERO, DVec2::ZERO); 8];
+        assert!(n <= total.len(), "at most 8 damping bodies");
+        for k in 0..x.len() {
+            let b = body[k] as usize;
+            total[b] += mass[k];
+            moments[b].0 += mass[k] * x[k];
+            moments[b].1 += mass[k] * v[k];
+        }
+        for b in 0..n {
+            out[b] = if total[b] > 0.0 && total[b].is_finite() {
+                RigidMotion {
+                    centre: moments[b].0 / total[b],
+                    velocity: moments[b].1 / total[b],
+                    angular_velocity: 0.0,
+                }
+            } else {
+                RigidMotion::default()
+            };
+        }
+        let (mut spin, mut moment) = ([0.0f64; 8], [0.0f64; 8]);
+        for k in 0..x.len() {
+            let b = body[k] as usize;
+            let r = x[k] - out[b].centre;
+            spin[b] += mass[k] * r.perp_dot(v[k] - out[b].velocity) + inertia[k] * w[k];
+            moment[b] += mass[k] * r.length_squared() + inertia[k];
+        }
+        for b in 0..n {
+            if moment[b] > 0.0 {
+                out[b].angular_velocity = spin[b] / moment[b];
+            }
         }
     }
 
@@ -674,6 +734,8 @@ impl Solid {
             acceleration: vec![DVec2::ZERO; n],
             angular_acceleration: vec![0.0; n],
             timers: StageTimers::default(),
+            damping_body: vec![0; n],
+            body_motion: vec![RigidMotion::default()],
         };
         solid.rebuild_candidates();
         solid
@@ -716,6 +778,22 @@ impl Solid {
             c.pair_hint.iter().filter(|&&h| h == OVERLAPPING).count(),
             c.plate_area.iter().filter(|&&a| a > 0.0).count(),
         )
+    }
+
+    /// Splits the polygons into bodies for the relative background damping:
+    /// polygon k belongs to body `body[k]` (labels 0, 1, …, at most 8
+    /// bodies), and its damping acts on its motion relative to the rigid
+    /// motion of its body alone (docs/model.md §2.4). One body (the default)
+    /// is the whole bar.
+    ///
+    /// # Panics
+    /// If `body` does not have one label per polygon or a label is ≥ 8.
+    pub fn set_damping_bodies(&mut self, body: &[u32]) {
+        assert_eq!(body.len(), self.polygons.mass.len(), "one body per polygon");
+        let n = body.iter().copied().max().map_or(1, |b| b as usize + 1);
+        assert!(n <= 8, "at most 8 damping bodies");
+        self.damping_body = body.to_vec();
+        self.body_motion = vec![RigidMotion::default(); n];
     }
 
     /// Sets the velocities of polygon `k` (forgets the higher derivatives).
@@ -1083,11 +1161,20 @@ impl Solid {
         let gamma = self.params.background_damping;
         let (v, w, mass, inertia) = (&p.translation.v, &p.rotation.v, &p.mass, &p.inertia);
         let x = &p.translation.x;
-        let rigid = if gamma > 0.0 && self.params.background_relative {
-            RigidMotion::of(x, v, w, mass, inertia)
+        if gamma > 0.0 && self.params.background_relative {
+            RigidMotion::of_bodies(
+                &self.damping_body,
+                x,
+                v,
+                w,
+                mass,
+                inertia,
+                &mut self.body_motion,
+            );
         } else {
-            RigidMotion::default()
-        };
+            self.body_motion.fill(RigidMotion::default());
+        }
+        let (body, motion) = (&self.damping_body, &self.body_motion);
         // The side's share without a branch (the sides alternate at random):
         // ±1 times the force is exact, as the negation.
         let side = |load: &PairLoad, is_i: bool| {
@@ -1101,8 +1188,9 @@ impl Solid {
             .enumerate()
             .with_min_len(MIN_PAR_LEN)
             .for_each(|(k, (force, torque))| {
-                // background damping of the motion relative to the bar's
-                // rigid-body motion ([`RigidMotion`])
+                // background damping of the motion relative to the rigid-body
+                // motion of the polygon's body ([`RigidMotion`])
+                let rigid = &motion[body[k] as usize];
                 let mut f = -gamma * mass[k] * (v[k] - rigid.velocity_at(x[k]));
                 let mut t = -gamma * inertia[k] * (w[k] - rigid.angular_velocity);
                 for &(index, is_i) in beam_adj.of(k) {
@@ -1191,6 +1279,51 @@ impl Solid {
 
 #[cfg(test)]
 mod tests {
+
+    /// Each body's rigid motion is found from its own polygons: two bodies
+    /// moving rigidly with different velocities and spins have no motion
+    /// relative to their bodies, and one label gives `RigidMotion::of`.
+    #[test]
+    fn rigid_motion_of_bodies_recovers_each_body() {
+        let n = 40;
+        let x: Vec<DVec2> = (0..n)
+            .map(|k| DVec2::new((k % 10) as f64 * 1e-3, (k / 10) as f64 * 1e-3))
+            .collect();
+        let body: Vec<u32> = x.iter().map(|p| u32::from(p.x >= 5e-3)).collect();
+        let mass: Vec<f64> = (0..n)
+            .map(|k| 1e-3 * (1.0 + 0.1 * (k % 3) as f64))
+            .collect();
+        let inertia: Vec<f64> = mass.iter().map(|m| m * 1e-7).collect();
+        let truth = [
+            (DVec2::new(2e-3, 1e-3), DVec2::new(0.3, -1.0), 40.0),
+            (DVec2::new(7e-3, 1e-3), DVec2::new(-2.0, 0.5), -25.0),
+        ];
+        let v: Vec<DVec2> = x
+            .iter()
+            .zip(&body)
+            .map(|(p, &b)| {
+                let (c, u, w) = truth[b as usize];
+                u + w * (*p - c).perp()
+            })
+            .collect();
+        let w: Vec<f64> = body.iter().map(|&b| truth[b as usize].2).collect();
+        let mut out = [RigidMotion::default(); 2];
+        RigidMotion::of_bodies(&body, &x, &v, &w, &mass, &inertia, &mut out);
+        for k in 0..n {
+            let rigid = &out[body[k] as usize];
+            assert!((v[k] - rigid.velocity_at(x[k])).length() < 1e-12);
+            assert!((w[k] - rigid.angular_velocity).abs() < 1e-9);
+        }
+        // One body: the whole set, exactly as `of`.
+        let mut one = [RigidMotion::default(); 1];
+        RigidMotion::of_bodies(&vec![0; n], &x, &v, &w, &mass, &inertia, &mut one);
+        assert_eq!(one[0], RigidMotion::of(&x, &v, &w, &mass, &inertia));
+        // …whose rigid field does not fit the two bodies' motions.
+        let misfit = (0..n)
+            .map(|k| (v[k] - one[0].velocity_at(x[k])).length())
+            .fold(0.0, f64::max);
+        assert!(misfit > 0.1, "misfit {misfit}");
+    }
     use super::*;
     use crate::beam::BeamMaterial2;
 

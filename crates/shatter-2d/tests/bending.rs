@@ -4,7 +4,7 @@
 
 use glam::DVec2;
 use shatter_2d::bending::{Bend, StopReason, count_bursts};
-use shatter_2d::config::BendConfig;
+use shatter_2d::config::{BendConfig, DampingFrame};
 
 /// A bar small enough for a test, loaded fast.
 fn small_config() -> BendConfig {
@@ -127,6 +127,46 @@ fn background_damping_of_relative_motion_conserves_momenta_and_spares_rigid_moti
     assert!(
         e1 > rigid_floor,
         "the rigid motion must stay: {e1} < {rigid_floor}"
+    );
+}
+
+/// `damping.background_frame = "halves"`: each half of the bar (either side
+/// of the weak interface) is its own rigid body for the background damping.
+/// Two halves sliding rigidly against each other lose kinetic energy to the
+/// damping in the default frame (their motion is not the bar's rigid motion)
+/// and none in the halves frame.
+#[test]
+fn halves_frame_spares_each_half_s_rigid_motion() {
+    let loss = |frame: DampingFrame, gamma: f64| {
+        let mut cfg = small_config();
+        cfg.damping.background_damping = gamma;
+        cfg.damping.background_frame = frame;
+        cfg.plates.velocity = 1e-30;
+        let mut bend = Bend::new(&cfg).unwrap();
+        for plate in &mut bend.solid.plates {
+            plate.initial_position.y += 1.0;
+        }
+        let mid = 0.5 * cfg.bar.length_cells as f64 * cfg.bar.cell_size;
+        let x = bend.solid.polygons.translation.x.clone();
+        for (k, xk) in x.iter().enumerate() {
+            let v = if xk.x < mid { 1.0 } else { -1.0 };
+            bend.solid.set_velocity(k, DVec2::new(0.0, v), 0.0);
+        }
+        let e0 = bend.solid.kinetic_energy();
+        bend.step().unwrap();
+        (e0 - bend.solid.kinetic_energy()) / e0
+    };
+    // What the background damping takes, over the loss of the same step
+    // without it (the beam damping on the interface beams' shear rate and
+    // the contacts take the rest).
+    let undamped = loss(DampingFrame::Relative, 0.0);
+    let relative = loss(DampingFrame::Relative, 2.0e5) - undamped;
+    let halves = loss(DampingFrame::Halves, 2.0e5) - undamped;
+    // relative: ΔE/E ≈ 2 γ_b dt in one step (dt ≈ 3e-9 s on this bar)
+    assert!(relative > 5e-4, "relative frame took {relative}");
+    assert!(
+        halves.abs() < 1e-6 * relative,
+        "halves frame took {halves} (relative {relative})"
     );
 }
 

@@ -1087,6 +1087,169 @@ pub fn bend_bursts(
     Ok(out)
 }
 
+/// The correlation windows of the A3 window table (steps dt): the source's
+/// literal t_corr = 10 Δt and three wider ones (docs/experiments.md A3).
+pub const BURST_WINDOWS: [f64; 4] = [10.0, 30.0, 100.0, 300.0];
+
+/// Bursts of one group at one correlation window (the A3 window table).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BurstWindowRow {
+    /// Limit.
+    pub limit: String,
+    /// Weibull exponent m.
+    pub weibull_shape: f64,
+    /// t_corr (steps dt).
+    pub t_corr_steps: f64,
+    /// t_corr over the load-transfer time l_p/c (mean over the runs that
+    /// record l_p/c; NaN where none does).
+    pub t_corr_over_transfer_time: f64,
+    /// Runs.
+    pub runs: usize,
+    /// Interface breaks.
+    pub breaks: usize,
+    /// Bursts detected.
+    pub bursts: usize,
+    /// Bursts kept by the spatial filter.
+    pub kept: usize,
+    /// Fraction of the kept bursts that are single breaks.
+    pub single_fraction: f64,
+    /// Mean size of the kept bursts (breaks).
+    pub mean_size: f64,
+    /// Largest kept burst (breaks).
+    pub max_size: usize,
+    /// Median waiting time (steps; NaN without waiting times).
+    pub median_waiting_steps: f64,
+    /// Exponent of P(Δ) (discrete MLE) and its error; NaN without a fit.
+    pub size_alpha: f64,
+    pub size_alpha_error: f64,
+    /// Exponent of P(duration) and its error.
+    pub duration_alpha: f64,
+    pub duration_alpha_error: f64,
+    /// Exponent of P(T) and its error.
+    pub waiting_alpha: f64,
+    pub waiting_alpha_error: f64,
+    /// `determined`, or why an exponent is not given.
+    pub note: String,
+}
+
+/// The A3 window table and the analysis of each window.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BurstWindows {
+    /// One row per group and window.
+    pub rows: Vec<BurstWindowRow>,
+    /// Each window (steps dt) with its full A3 analysis.
+    pub analyses: Vec<(f64, BurstAnalysis)>,
+}
+
+/// A3 at every window of `windows` (steps dt): the full analysis of each
+/// window and one [`BurstWindowRow`] per group and window.
+pub fn bend_burst_windows(
+    runs: &[BendRun],
+    options: &BendOptions,
+    windows: &[f64],
+) -> Result<BurstWindows, AnalysisError> {
+    let mut rows = Vec::new();
+    let mut analyses = Vec::new();
+    for &w in windows {
+        let o = BendOptions {
+            t_corr_steps: Some(w),
+            ..*options
+        };
+        let a = bend_bursts(runs, &o)?;
+        for g in group_bend_runs(runs) {
+            let members = |limit: &str, m: f64| same_group(limit, m, &g);
+            let kept: Vec<&BurstRow> = a
+                .bursts
+                .iter()
+                .filter(|b| b.kept && members(&b.limit, b.weibull_shape))
+                .collect();
+            let mut waiting: Vec<u64> = a
+                .bursts
+                .iter()
+                .filter(|b| members(&b.limit, b.weibull_shape))
+                .filter_map(|b| b.waiting_steps)
+                .collect();
+            waiting.sort_unstable();
+            let median = match waiting.len() {
+                0 => f64::NAN,
+                n if n % 2 == 1 => waiting[n / 2] as f64,
+                n => 0.5 * (waiting[n / 2 - 1] + waiting[n / 2]) as f64,
+            };
+            let detected: usize = a
+                .runs
+                .iter()
+                .filter(|r| members(&r.limit, r.weibull_shape))
+                .map(|r| r.bursts)
+                .sum();
+            let breaks: usize = a
+                .runs
+                .iter()
+                .filter(|r| members(&r.limit, r.weibull_shape))
+                .map(|r| r.breaks)
+                .sum();
+            let transfer: Vec<f64> = g
+                .runs
+                .iter()
+                .filter_map(|&i| runs[i].load_transfer_time.map(|t| w * runs[i].dt / t))
+                .collect();
+            let exponent = |quantity: &str| {
+                a.fits
+                    .iter()
+                    .find(|f| {
+                        members(&f.limit, f.weibull_shape)
+                            && f.quantity == quantity
+                            && f.form == DISCRETE_MLE
+                            && f.parameter == "alpha"
+                    })
+                    .map_or((f64::NAN, f64::NAN), |f| (f.value, f.error))
+            };
+            let (size, duration, wait) = (
+                exponent("size"),
+                exponent("duration"),
+                exponent("waiting_time"),
+            );
+            let missing: Vec<&str> = [("size", size), ("duration", duration), ("waiting", wait)]
+                .iter()
+                .filter(|(_, (v, e))| !is_determined(*v, *e))
+                .map(|(name, _)| *name)
+                .collect();
+            let sizes = kept.iter().map(|b| b.size);
+            rows.push(BurstWindowRow {
+                limit: g.limit.clone(),
+                weibull_shape: g.weibull_shape,
+                t_corr_steps: w,
+                t_corr_over_transfer_time: if transfer.is_empty() {
+                    f64::NAN
+                } else {
+                    transfer.iter().sum::<f64>() / transfer.len() as f64
+                },
+                runs: g.runs.len(),
+                breaks,
+                bursts: detected,
+                kept: kept.len(),
+                single_fraction: kept.iter().filter(|b| b.size == 1).count() as f64
+                    / kept.len().max(1) as f64,
+                mean_size: sizes.clone().sum::<usize>() as f64 / kept.len().max(1) as f64,
+                max_size: sizes.max().unwrap_or(0),
+                median_waiting_steps: median,
+                size_alpha: size.0,
+                size_alpha_error: size.1,
+                duration_alpha: duration.0,
+                duration_alpha_error: duration.1,
+                waiting_alpha: wait.0,
+                waiting_alpha_error: wait.1,
+                note: if missing.is_empty() {
+                    "determined".into()
+                } else {
+                    format!("not determined: {}", missing.join(", "))
+                },
+            });
+        }
+        analyses.push((w, a));
+    }
+    Ok(BurstWindows { rows, analyses })
+}
+
 // ---------------------------------------------------------------- A4
 
 /// One break of one run, classified (A4).
@@ -2558,6 +2721,7 @@ mod tests {
                 "stop_reason": "cut_through", "last_break_time": 2e-4,
                 "half_height_step": null, "limit": self.limit, "weibull_shape": self.m,
                 "cell_size": L_P, "length": 20.0 * L_P, "depth": self.depth * L_P,
+                "load_transfer_time": 40.0 * dt,
             });
             std::fs::write(dir.join("summary.json"), summary.to_string()).unwrap();
             let mut ts = String::from("step,time,plate_force\n");
@@ -2702,6 +2866,7 @@ mod tests {
             last_break_time: None,
             half_height_step: None,
             half_height_time: None,
+            load_transfer_time: None,
         }
     }
 
@@ -3013,6 +3178,57 @@ mod tests {
     /// A geometric size of mean `mean` ≥ 1.
     fn geometric(mean: f64, u: f64) -> u64 {
         1 + (u.ln() / (1.0 - 1.0 / mean).ln()).floor() as u64
+    }
+
+    /// The window table: the same breaks grouped at four windows, with gaps
+    /// of 20, 50 and 200 steps between the breaks of three clusters.
+    #[test]
+    fn burst_windows_group_the_same_breaks_by_their_gaps() {
+        let dir = scratch("windows");
+        let mut s = Synthetic::new("stretching", 3.0, 1);
+        let steps = [100, 120, 140, 1000, 1050, 5000, 5200, 9000];
+        s.breaks = steps
+            .iter()
+            .enumerate()
+            .map(|(p, &step)| (step, p, p as f64))
+            .collect();
+        let runs = vec![s.write(&dir.join("a"))];
+        let options = BendOptions {
+            exponent: ExponentOptions {
+                bootstrap: shatter_stats::powerlaw::BootstrapOptions {
+                    replicas: 10,
+                    ..Default::default()
+                },
+                ..ExponentOptions::default()
+            },
+            ..BendOptions::default()
+        };
+        let BurstWindows { rows, analyses } =
+            bend_burst_windows(&runs, &options, &BURST_WINDOWS).unwrap();
+        assert_eq!(analyses.len(), 4);
+        let got: Vec<(f64, usize, usize, f64)> = rows
+            .iter()
+            .map(|r| (r.t_corr_steps, r.kept, r.max_size, r.mean_size))
+            .collect();
+        // 10: every gap ≥ 10, 8 single breaks; 30: the gaps of 20 join the
+        // first three; 100: and the gap of 50; 300: and the gap of 200.
+        assert_eq!(
+            got,
+            vec![
+                (10.0, 8, 1, 1.0),
+                (30.0, 6, 3, 8.0 / 6.0),
+                (100.0, 5, 3, 8.0 / 5.0),
+                (300.0, 4, 3, 2.0)
+            ]
+        );
+        assert_eq!(rows[0].single_fraction, 1.0);
+        assert!((rows[1].single_fraction - 5.0 / 6.0).abs() < 1e-12);
+        // t_corr in load-transfer times: the summary's l_p/c is 40 dt.
+        assert!((rows[2].t_corr_over_transfer_time - 2.5).abs() < 1e-12);
+        // Waiting times at 300, end of one burst to the start of the next:
+        // 1000 − 140 = 860, 5000 − 1050 = 3950, 9000 − 5200 = 3800.
+        assert_eq!(rows[3].median_waiting_steps, 3800.0);
+        assert_eq!(rows[0].breaks, 8);
     }
 
     #[test]

@@ -60,6 +60,9 @@ pub struct BendRun {
     pub half_height_step: Option<u64>,
     /// Its time (s).
     pub half_height_time: Option<f64>,
+    /// The load-transfer time l_p/c of the run (s; summary
+    /// `load_transfer_time`), if recorded.
+    pub load_transfer_time: Option<f64>,
 }
 
 impl BendRun {
@@ -214,6 +217,7 @@ pub fn read_bend_run(dir: &Path, source: &str) -> Result<BendRun, AnalysisError>
         last_break_time: num("last_break_time"),
         half_height_step: s["half_height_step"].as_u64(),
         half_height_time: num("half_height_time"),
+        load_transfer_time: num("load_transfer_time"),
     })
 }
 

@@ -681,6 +681,7 @@ fn bend_run(limit: &str, m: f64, seed: u64) -> BendRun {
         last_break_time: Some(2e-4),
         half_height_step: None,
         half_height_time: None,
+        load_transfer_time: None,
     }
 }
 

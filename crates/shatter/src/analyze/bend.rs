@@ -204,7 +204,50 @@ fn a3(runs: &[BendRun], o: &BendOptions, out: &Path) -> Result<BurstAnalysis, Fa
     for n in &a.notes {
         println!("  note: {n}");
     }
+    windows(runs, o, out)?;
     Ok(a)
+}
+
+/// A3 at the four windows of [`bend::BURST_WINDOWS`]: the window table
+/// `a3_windows.csv`, and the distributions, fits and plot of each window
+/// (`…_tcorr<N>`).
+fn windows(runs: &[BendRun], o: &BendOptions, out: &Path) -> Result<(), Failure> {
+    println!(
+        "A3 windows: t_corr = {:?} dt (10 dt is the source's literal value)",
+        bend::BURST_WINDOWS
+    );
+    let bend::BurstWindows { rows, analyses } =
+        bend::bend_burst_windows(runs, o, &bend::BURST_WINDOWS).map_err(fail)?;
+    table(out, "a3_windows", &rows)?;
+    for (w, a) in &analyses {
+        let tag = format!("tcorr{w}");
+        table(out, &format!("a3_burst_distributions_{tag}"), &a.bins)?;
+        table(out, &format!("a3_burst_fits_{tag}"), &a.fits)?;
+        figure(
+            out,
+            &format!("a3_bursts_{tag}"),
+            &bend::plot_bursts(runs, a),
+        )?;
+    }
+    println!(
+        "  {:<22} {:>6} {:>9} {:>6} {:>7} {:>7} {:>6} {:>8} {:>16}",
+        "group", "t_corr", "l_p/c", "bursts", "single", "mean", "max", "T_med", "alpha(size)"
+    );
+    for r in &rows {
+        println!(
+            "  {:<22} {:>6} {:>9} {:>6} {:>7.2} {:>7.2} {:>6} {:>8} {:>16}",
+            format!("{} m = {}", r.limit, r.weibull_shape),
+            r.t_corr_steps,
+            number(r.t_corr_over_transfer_time),
+            r.kept,
+            r.single_fraction,
+            r.mean_size,
+            r.max_size,
+            number(r.median_waiting_steps),
+            pm(r.size_alpha, r.size_alpha_error)
+        );
+    }
+    Ok(())
 }
 
 fn a4(runs: &[BendRun], o: &BendOptions, out: &Path) -> Result<CrackAnalysis, Failure> {

@@ -38,6 +38,32 @@ pub struct CollectArgs {
     /// a third of the full table's size.
     #[arg(long, requires = "export")]
     pub export_masses: bool,
+    /// With --export: copy `timeseries.csv` (when it is exported) with only
+    /// every N-th row, the first and the last (the header kept): a bend run's
+    /// series at 1 µs is most of its light copy, and its plots read well at
+    /// 10 µs. 1 copies every row.
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "export")]
+    pub export_timeseries_every: usize,
+}
+
+/// Copies the CSV table `from` to `to` with its header, its first and last
+/// data rows and every `every`-th data row between them.
+fn copy_every(from: &std::path::Path, to: &std::path::Path, every: usize) -> std::io::Result<()> {
+    let text = std::fs::read_to_string(from)?;
+    let mut lines = text.lines();
+    let mut out = String::with_capacity(text.len() / every.max(1) + 256);
+    if let Some(header) = lines.next() {
+        out.push_str(header);
+        out.push('\n');
+    }
+    let rows: Vec<&str> = lines.collect();
+    for (k, row) in rows.iter().enumerate() {
+        if k % every.max(1) == 0 || k + 1 == rows.len() {
+            out.push_str(row);
+            out.push('\n');
+        }
+    }
+    std::fs::write(to, out)
 }
 
 /// The columns of `fragments.csv` that `--export-masses` keeps.
@@ -93,9 +119,13 @@ fn export(
     finished: &[&str],
     table: &std::path::Path,
     dest: &std::path::Path,
-    extra: &[String],
-    masses: bool,
+    args: &CollectArgs,
 ) -> std::io::Result<()> {
+    let (extra, masses, timeseries_every) = (
+        &args.export_extra,
+        args.export_masses,
+        args.export_timeseries_every,
+    );
     std::fs::create_dir_all(dest.join("points"))?;
     std::fs::copy(layout.manifest(), dest.join("manifest.json"))?;
     let target = dest.join("collected.csv");
@@ -116,7 +146,11 @@ fn export(
         {
             let source = from.join(file);
             if source.is_file() {
-                std::fs::copy(&source, to.join(file))?;
+                if file == "timeseries.csv" && timeseries_every > 1 {
+                    copy_every(&source, &to.join(file), timeseries_every)?;
+                } else {
+                    std::fs::copy(&source, to.join(file))?;
+                }
             }
         }
         let fragments = from.join("fragments.csv");
@@ -131,6 +165,11 @@ fn export(
 /// Runs `shatter collect`. Unfinished points are left out with a warning
 /// (exit 0); an unreadable summary is an error (exit 1).
 pub fn collect(args: &CollectArgs) -> Result<(), Failure> {
+    if args.export_timeseries_every == 0 {
+        return Err(Failure::input(
+            "--export-timeseries-every 0 is not allowed: expected a whole number >= 1 (1 copies every row)",
+        ));
+    }
     if let Some(bad) = args
         .export_extra
         .iter()
@@ -218,16 +257,8 @@ pub fn collect(args: &CollectArgs) -> Result<(), Failure> {
     );
     if let Some(dest) = &args.export {
         let finished: Vec<&str> = rows.iter().map(|(p, _)| p.dir.as_str()).collect();
-        export(
-            &layout,
-            &manifest,
-            &finished,
-            &out,
-            dest,
-            &args.export_extra,
-            args.export_masses,
-        )
-        .map_err(|e| Failure::run(format!("cannot export to {}: {e}", dest.display())))?;
+        export(&layout, &manifest, &finished, &out, dest, args)
+            .map_err(|e| Failure::run(format!("cannot export to {}: {e}", dest.display())))?;
         println!(
             "exported {} points (summary, fragment history{}) to {}",
             finished.len(),
@@ -285,5 +316,34 @@ fn cell(value: Option<&Value>) -> String {
         Some(Value::String(s)) => s.clone(),
         Some(Value::Bool(b)) => b.to_string(),
         _ => String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--export-timeseries-every`: the header, the first and the last row
+    /// and every N-th row between them.
+    #[test]
+    fn every_nth_row_keeps_the_header_and_both_ends() {
+        let dir =
+            std::env::temp_dir().join(format!("shatter-collect-every-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let from = dir.join("timeseries.csv");
+        let rows: String = (0..12).map(|k| format!("{k},{}\n", k * k)).collect();
+        std::fs::write(&from, format!("step,value\n{rows}")).unwrap();
+        let to = dir.join("thin.csv");
+        copy_every(&from, &to, 5).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&to).unwrap(),
+            "step,value\n0,0\n5,25\n10,100\n11,121\n"
+        );
+        copy_every(&from, &to, 1).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&to).unwrap(),
+            std::fs::read_to_string(&from).unwrap()
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
