@@ -54,6 +54,11 @@ pub enum StopReason {
     /// After the peak and at least one break, the plate force fell below
     /// `run.stop_force_fraction` of the peak (an option, off by default).
     Unloaded,
+    /// After the peak, no plate touched the bar while the loading plate
+    /// travelled `run.relax_travel_cells` cells: the bar has left the
+    /// supports (frictionless plates can squeeze a stiff bar out sideways)
+    /// and flies freely; nothing loads it any more.
+    Escaped,
     /// `run.max_time` reached.
     MaxTime,
 }
@@ -64,6 +69,7 @@ impl StopReason {
             StopReason::CutThrough => "cut_through",
             StopReason::Relaxed => "relaxed",
             StopReason::Unloaded => "unloaded",
+            StopReason::Escaped => "escaped",
             StopReason::MaxTime => "max_time",
         }
     }
@@ -112,6 +118,8 @@ pub struct Bend {
     pub energy_every: u64,
     /// Whether the last energy sample found the bar relaxed.
     relaxed: bool,
+    /// The last step in which a plate touched the bar.
+    last_plate_contact: u64,
     /// The last energy sample: step, kinetic and elastic energy (J).
     last_sample: (u64, f64, f64),
     pub speed: f64,
@@ -313,6 +321,7 @@ impl Bend {
             max_kinetic_after_peak: 0.0,
             energy_every: ((cfg.output.timeseries_interval / dt).round() as u64).max(1),
             relaxed: false,
+            last_plate_contact: 0,
             last_sample: (u64::MAX, 0.0, 0.0),
             speed: p.velocity,
             depth,
@@ -334,6 +343,9 @@ impl Bend {
         self.break_steps.extend(events.iter().map(|e| e.step));
         if !events.is_empty() {
             self.advance_tip();
+        }
+        if self.solid.plates.iter().any(|p| p.force != DVec2::ZERO) {
+            self.last_plate_contact = self.solid.step;
         }
         let force = self.plate_force();
         if force > self.peak_force && self.half_height_step.is_none() {
@@ -457,6 +469,11 @@ impl Bend {
             && self.plate_force() < self.stop_force_fraction * self.peak_force
         {
             Some(StopReason::Unloaded)
+        } else if self.solid.step > self.peak_step
+            && self.peak_step > 0
+            && self.solid.step - self.last_plate_contact.max(self.peak_step) >= self.relax_steps
+        {
+            Some(StopReason::Escaped)
         } else if self.solid.time >= self.max_time - 0.5 * self.dt {
             Some(StopReason::MaxTime)
         } else {

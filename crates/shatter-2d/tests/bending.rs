@@ -170,6 +170,37 @@ fn halves_frame_spares_each_half_s_rigid_motion() {
     );
 }
 
+/// A bar that no plate touches after the peak for the relaxation window has
+/// left the fixture (frictionless plates can squeeze it out sideways): the
+/// run ends `escaped`, not at `run.max_time`.
+#[test]
+fn a_bar_that_leaves_the_plates_ends_escaped() {
+    let mut cfg = small_config();
+    cfg.run.relax_travel_cells = 0.01;
+    let mut bend = Bend::new(&cfg).unwrap();
+    for _ in 0..2000 {
+        bend.step().unwrap();
+    }
+    assert!(bend.peak_step > 0 && bend.stop_reason().is_none());
+    // the plates jump away: nothing touches the bar from now on
+    for plate in &mut bend.solid.plates {
+        plate.initial_position.y += 1.0;
+    }
+    let mut steps: u64 = 0;
+    while bend.stop_reason().is_none() {
+        bend.step().unwrap();
+        steps += 1;
+    }
+    assert_eq!(bend.stop_reason(), Some(StopReason::Escaped));
+    // one window of plate travel after the last contact (plus the step in
+    // which the plates moved)
+    assert!(
+        steps.abs_diff(bend.relax_steps) <= 2,
+        "stopped after {steps} steps, window {}",
+        bend.relax_steps
+    );
+}
+
 /// Runs to the end; the plate forces of every step and the break events.
 fn run(cfg: &BendConfig) -> (Bend, Vec<f64>, Vec<String>) {
     let mut bend = Bend::new(cfg).unwrap();

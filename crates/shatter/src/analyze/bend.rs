@@ -370,7 +370,21 @@ fn out_dir(args: &AnalyzeArgs) -> Result<PathBuf, Failure> {
 pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
     use Measurement::*;
     let o = options(args)?;
-    let runs = load_bend_runs(&args.inputs).map_err(fail)?;
+    let (runs, escaped): (Vec<BendRun>, Vec<BendRun>) = load_bend_runs(&args.inputs)
+        .map_err(fail)?
+        .into_iter()
+        .partition(|r| r.stop_reason != "escaped");
+    for r in &escaped {
+        println!(
+            "  left out: {} (stop `escaped`: the bar left the plates after the peak, no fracture to measure)",
+            r.dir.display()
+        );
+    }
+    if runs.is_empty() {
+        return Err(Failure::input(
+            "every bend run of the inputs ended `escaped` (the bar left the plates): nothing to analyse",
+        ));
+    }
     let out = out_dir(args)?;
     let groups: Vec<BendGroup> = bend::group_bend_runs(&runs);
     println!(
