@@ -2361,12 +2361,20 @@ pub fn plot_burst_collapse(analysis: &BurstAnalysis) -> Figure {
                 .map_or((f64::NAN, f64::NAN), |f| (f.value, f.error))
         };
         let ((alpha, alpha_err), (beta, beta_err)) = (get("alpha"), get("beta"));
-        let mut panel = Panel {
-            title: format!(
-                "A3 collapse {quantity}, {limit}: alpha = {}, beta = {}",
+        // Both undetermined (the common case on small bars): say so in few
+        // words, so that the titles of neighbouring panels do not overlap;
+        // the values are in the fit table.
+        let title = if !is_determined(alpha, alpha_err) && !is_determined(beta, beta_err) {
+            format!("collapse {quantity}, {limit}: alpha, beta not determined")
+        } else {
+            format!(
+                "collapse {quantity}, {limit}: alpha = {}, beta = {}",
                 value_error(alpha, alpha_err),
                 value_error(beta, beta_err)
-            ),
+            )
+        };
+        let mut panel = Panel {
+            title,
             x_label: format!("{quantity} / mean^alpha"),
             y_label: "P / mean^beta".into(),
             x_log: true,
