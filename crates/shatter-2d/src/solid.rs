@@ -1279,6 +1279,8 @@ impl Solid {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+    use crate::beam::BeamMaterial2;
 
     /// Each body's rigid motion is found from its own polygons: two bodies
     /// moving rigidly with different velocities and spins have no motion
@@ -1324,8 +1326,6 @@ mod tests {
             .fold(0.0, f64::max);
         assert!(misfit > 0.1, "misfit {misfit}");
     }
-    use super::*;
-    use crate::beam::BeamMaterial2;
 
     #[test]
     fn separated_polygons_have_no_overlap_and_overlapping_ones_are_not_separated() {

@@ -1175,18 +1175,11 @@ pub fn bend_burst_windows(
                 n if n % 2 == 1 => waiting[n / 2] as f64,
                 n => 0.5 * (waiting[n / 2 - 1] + waiting[n / 2]) as f64,
             };
-            let detected: usize = a
+            let (detected, breaks) = a
                 .runs
                 .iter()
                 .filter(|r| members(&r.limit, r.weibull_shape))
-                .map(|r| r.bursts)
-                .sum();
-            let breaks: usize = a
-                .runs
-                .iter()
-                .filter(|r| members(&r.limit, r.weibull_shape))
-                .map(|r| r.breaks)
-                .sum();
+                .fold((0, 0), |(d, b), r| (d + r.bursts, b + r.breaks));
             let transfer: Vec<f64> = g
                 .runs
                 .iter()
