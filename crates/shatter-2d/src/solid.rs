@@ -400,7 +400,8 @@ impl RigidMotion {
     /// polygon k, `out` gets one [`RigidMotion`] per body (its length is the
     /// number of bodies and is kept). Each body's sums run in index order,
     /// as in [`RigidMotion::of`], so the result is the same for every thread
-    /// count; a body of one label only gives [`RigidMotion::of`] exactly.
+    /// count; with one body the sums are those of [`RigidMotion::of`], term
+    /// by term, so the result is bit-identical to it.
     pub fn of_bodies(
         body: &[u32],
         x: &[DVec2],
@@ -410,10 +411,6 @@ impl RigidMotion {
         inertia: &[f64],
         out: &mut [RigidMotion],
     ) {
-        if out.len() == 1 {
-            out[0] = RigidMotion::of(x, v, w, mass, inertia);
-            return;
-        }
         // total mass, Σ m x, Σ m v per body; then Σ spin and Σ moment
         let n = out.len();
         let mut total = [0.0f64; 8];
