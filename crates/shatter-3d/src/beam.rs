@@ -92,6 +92,58 @@ impl BeamStiffness {
     }
 }
 
+/// How a beam's bending coefficients follow from its rest length.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CoefficientLaw {
+    /// The same coefficients for every length (Euler–Bernoulli, half stiffness).
+    Fixed(BendingCoefficients),
+    /// Timoshenko coefficients from Φ(l₀) with the shear coefficient κ.
+    Timoshenko { shear_coefficient: f64 },
+}
+
+/// What every beam of a solid is made of: the section and the law of its
+/// bending coefficients. A beam of any rest length follows from it, which is
+/// what healing needs (docs/model.md §4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeamMaterial {
+    /// Young's modulus E_b (Pa).
+    pub youngs_modulus: f64,
+    /// Shear modulus G_b (Pa).
+    pub shear_modulus: f64,
+    /// Beam diameter d (m).
+    pub diameter: f64,
+    pub law: CoefficientLaw,
+}
+
+impl BeamMaterial {
+    /// The bending coefficients of a beam of rest length `rest_length` (m).
+    pub fn coefficients(&self, rest_length: f64) -> BendingCoefficients {
+        match self.law {
+            CoefficientLaw::Fixed(c) => c,
+            CoefficientLaw::Timoshenko { shear_coefficient } => {
+                BendingCoefficients::timoshenko(BeamStiffness::timoshenko_phi(
+                    self.youngs_modulus,
+                    self.shear_modulus,
+                    shear_coefficient,
+                    self.diameter,
+                    rest_length,
+                ))
+            }
+        }
+    }
+
+    /// The stiffness of a circular beam of rest length `rest_length` (m).
+    pub fn stiffness(&self, rest_length: f64) -> BeamStiffness {
+        BeamStiffness::circular(
+            self.youngs_modulus,
+            self.shear_modulus,
+            self.diameter,
+            rest_length,
+            self.coefficients(rest_length),
+        )
+    }
+}
+
 /// The rest state of a beam, in the body frames of its particles.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BeamRest {

@@ -76,10 +76,65 @@ pub enum ThresholdKind {
     Weibull,
 }
 
+/// The named breaking presets of the plastic model (docs/model.md §4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PresetName {
+    None,
+    Tension,
+    Bending,
+    BendingHealing,
+}
+
+/// The values each preset sets (dotted key, TOML value), unless a key is given
+/// explicitly: the source's ε_th = 0.02 with Θ_th = 200° (tension dominated)
+/// or 1° (bending dominated), without healing or with t_h = 0, all under the
+/// compressive-aware rule (docs/model.md §4). The thresholds are set as fixed
+/// values and as Weibull scales, so that a preset means the same under
+/// `breaking.thresholds = "weibull"`.
+pub const BREAKING_PRESETS: &[(&str, &[(&str, &str)])] = &[
+    (
+        "tension",
+        &[
+            ("breaking.rule", "\"plastic\""),
+            ("breaking.strain_threshold", "0.02"),
+            ("breaking.weibull_strain_scale", "0.02"),
+            ("breaking.bend_threshold_deg", "200.0"),
+            ("breaking.weibull_bend_scale_deg", "200.0"),
+            ("breaking.healing_time", "inf"),
+        ],
+    ),
+    (
+        "bending",
+        &[
+            ("breaking.rule", "\"plastic\""),
+            ("breaking.strain_threshold", "0.02"),
+            ("breaking.weibull_strain_scale", "0.02"),
+            ("breaking.bend_threshold_deg", "1.0"),
+            ("breaking.weibull_bend_scale_deg", "1.0"),
+            ("breaking.healing_time", "inf"),
+        ],
+    ),
+    (
+        "bending-healing",
+        &[
+            ("breaking.rule", "\"plastic\""),
+            ("breaking.strain_threshold", "0.02"),
+            ("breaking.weibull_strain_scale", "0.02"),
+            ("breaking.bend_threshold_deg", "1.0"),
+            ("breaking.weibull_bend_scale_deg", "1.0"),
+            ("breaking.healing_time", "0.0"),
+        ],
+    ),
+];
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BreakingConfig {
+    pub preset: PresetName,
     pub rule: RuleName,
+    /// Healing time t_h (s); infinite: no healing (docs/model.md §4).
+    pub healing_time: f64,
     pub thresholds: ThresholdKind,
     pub strain_threshold: f64,
     pub bend_threshold_deg: f64,
@@ -265,6 +320,13 @@ impl Validate for ImpactConfig {
             b.weibull_bend_scale_deg,
         );
         positive(&mut out, "breaking.weibull_shape", b.weibull_shape);
+        if b.healing_time.is_nan() || b.healing_time < 0.0 {
+            out.push(Invalid::new(
+                "breaking.healing_time",
+                b.healing_time,
+                "a time >= 0 (s), or inf for no healing",
+            ));
+        }
 
         let p = &self.plate;
         positive(&mut out, "plate.contact_modulus", p.contact_modulus);

@@ -22,6 +22,24 @@ pub struct Fragment {
     pub principal_moments: [f64; 3],
 }
 
+/// The angle Φ between a fragment's velocity and the impact direction (rad), in
+/// [0, π]: 0 for a fragment moving on in the impact direction, π/2 for one
+/// sliding in the plane of the plate (a splash), π for one flying straight
+/// back (docs/experiments.md, C3).
+///
+/// # Model
+/// Φ = arccos(v̂ · ê), v̂ = v/|v| and ê the unit impact direction; NaN for a
+/// fragment at rest (|v| = 0), whose direction is not defined.
+pub fn splash_angle(velocity: DVec3, impact_direction: DVec3) -> f64 {
+    let speed = velocity.length();
+    if speed == 0.0 {
+        return f64::NAN;
+    }
+    (velocity.dot(impact_direction) / (speed * impact_direction.length()))
+        .clamp(-1.0, 1.0)
+        .acos()
+}
+
 /// Particle data the fragment analysis needs.
 pub struct FragmentInput<'a> {
     pub positions: &'a [DVec3],

@@ -5,12 +5,12 @@ use glam::DVec3;
 use shatter_core::breaking::{BreakRule, Thresholds};
 use shatter_core::rng::Streams;
 
-use crate::beam::{BeamStiffness, BendingCoefficients};
+use crate::beam::{BeamMaterial, BendingCoefficients, CoefficientLaw};
 use crate::config::{BeamModel, ImpactConfig, RuleName, ThresholdKind};
 use crate::contact::{ContactLaw, effective_modulus};
 use crate::fragments::{Fragment, FragmentInput, fragments};
 use crate::packing::{Packing, PackingParams};
-use crate::solid::{InitialParticles, NewBeam, Plate, Solid, StepParams};
+use crate::solid::{Healing, InitialParticles, NewBeam, Plate, Solid, StepParams};
 
 /// Why a run stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -59,20 +59,28 @@ pub fn packing_params(cfg: &ImpactConfig) -> PackingParams {
     }
 }
 
+/// The beams' material of a config (docs/model.md §3.3).
+pub fn beam_material(cfg: &ImpactConfig) -> BeamMaterial {
+    let m = &cfg.material;
+    BeamMaterial {
+        youngs_modulus: m.beam_youngs_modulus,
+        shear_modulus: m.beam_shear_modulus,
+        diameter: m.beam_diameter,
+        law: match m.beam_model {
+            BeamModel::EulerBernoulli => {
+                CoefficientLaw::Fixed(BendingCoefficients::EULER_BERNOULLI)
+            }
+            BeamModel::HalfStiffness => CoefficientLaw::Fixed(BendingCoefficients::HALF_STIFFNESS),
+            BeamModel::Timoshenko => CoefficientLaw::Timoshenko {
+                shear_coefficient: m.shear_coefficient,
+            },
+        },
+    }
+}
+
 /// The beam law's bending coefficients for a beam of rest length `l0`.
 pub fn coefficients(cfg: &ImpactConfig, l0: f64) -> BendingCoefficients {
-    let m = &cfg.material;
-    match m.beam_model {
-        BeamModel::EulerBernoulli => BendingCoefficients::EULER_BERNOULLI,
-        BeamModel::HalfStiffness => BendingCoefficients::HALF_STIFFNESS,
-        BeamModel::Timoshenko => BendingCoefficients::timoshenko(BeamStiffness::timoshenko_phi(
-            m.beam_youngs_modulus,
-            m.beam_shear_modulus,
-            m.shear_coefficient,
-            m.beam_diameter,
-            l0,
-        )),
-    }
+    beam_material(cfg).coefficients(l0)
 }
 
 /// The breaking rule named in the config.
@@ -113,6 +121,7 @@ pub fn build_solid(
     let streams = Streams::new(cfg.seed);
     let mut rng = streams.stream("thresholds");
     let dist = thresholds(cfg);
+    let material = beam_material(cfg);
     let beams: Vec<NewBeam> = bonds
         .iter()
         .map(|&(i, j)| {
@@ -120,13 +129,7 @@ pub fn build_solid(
             let (strain_threshold, theta_threshold) = dist.draw(&mut rng);
             NewBeam {
                 ends: [i, j],
-                stiffness: BeamStiffness::circular(
-                    m.beam_youngs_modulus,
-                    m.beam_shear_modulus,
-                    m.beam_diameter,
-                    l0,
-                    coefficients(cfg, l0),
-                ),
+                stiffness: material.stiffness(l0),
                 strain_threshold,
                 theta_threshold,
             }
@@ -207,6 +210,9 @@ pub struct Impact {
     /// Largest overlap of a particle with the plate over its radius so far (1).
     pub max_plate_overlap_over_radius: f64,
     initial_cm_z: f64,
+    /// Height of the sample along the impact axis at t = 0 (m), as
+    /// [`Impact::fragment_height`] measures it.
+    pub initial_height: f64,
     touched: bool,
     /// Centre-of-mass velocity along the plate normal (m/s).
     pub cm_velocity: f64,
@@ -225,6 +231,12 @@ impl Impact {
         for x in &mut packing.positions {
             x.z -= lowest;
         }
+        let initial_height = packing
+            .positions
+            .iter()
+            .zip(&packing.radii)
+            .map(|(x, r)| x.z + r)
+            .fold(0.0, f64::max);
         let v0 = DVec3::new(0.0, 0.0, -cfg.impact.velocity);
         let velocities = vec![v0; packing.positions.len()];
         let solid = build_solid(
@@ -234,6 +246,15 @@ impl Impact {
             velocities,
             Some(plate(cfg, DVec3::ZERO)),
         );
+        let mut solid = solid;
+        if cfg.breaking.healing_time.is_finite() {
+            solid.set_healing(Healing {
+                time: cfg.breaking.healing_time,
+                material: beam_material(cfg),
+                thresholds: thresholds(cfg),
+                rng: Streams::new(cfg.seed).stream("healing"),
+            });
+        }
         let mass = solid.total_mass();
         let cm_z = solid
             .particles
@@ -257,12 +278,14 @@ impl Impact {
             last_contact_time: 0.0,
             max_plate_overlap_over_radius: 0.0,
             initial_cm_z: cm_z,
+            initial_height,
             touched: false,
             cm_velocity: -cfg.impact.velocity,
         }
     }
 
-    /// Damage D = broken beams / all beams.
+    /// Damage D = broken beams / all beams ever created, the initial and the
+    /// healed ones (docs/experiments.md, "Damage").
     pub fn damage(&self) -> f64 {
         let b = &self.solid.beams;
         if b.is_empty() {
@@ -270,6 +293,34 @@ impl Impact {
         } else {
             b.broken() as f64 / b.len() as f64
         }
+    }
+
+    /// Damage over the initial beams, D₀ = broken beams / initial beams; it
+    /// can exceed 1 when healed beams break (docs/experiments.md, "Damage").
+    /// Without healing it equals [`Impact::damage`].
+    pub fn damage_initial(&self) -> f64 {
+        let initial = self.solid.initial_beams();
+        if initial == 0 {
+            0.0
+        } else {
+            self.solid.beams.broken() as f64 / initial as f64
+        }
+    }
+
+    /// Height along the impact axis of the particles of fragment `fragment`
+    /// (m): H = max(z_i + r_i) − min(z_i − r_i) over them (docs/experiments.md,
+    /// C: permanent deformation); 0 if it has no particle.
+    pub fn fragment_height(&self, fragment_of: &[u32], fragment: u32) -> f64 {
+        let p = &self.solid.particles;
+        let (lo, hi) = fragment_of
+            .iter()
+            .zip(p.translation.x.iter().zip(&p.radius))
+            .filter(|(f, _)| **f == fragment)
+            .fold(
+                (f64::INFINITY, f64::NEG_INFINITY),
+                |(lo, hi), (_, (x, r))| (lo.min(x.z - r), hi.max(x.z + r)),
+            );
+        if hi > lo { hi - lo } else { 0.0 }
     }
 
     /// Advances one step and updates the stop-rule bookkeeping.

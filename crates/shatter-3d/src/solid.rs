@@ -10,13 +10,14 @@
 
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
-use shatter_core::breaking::{BreakRule, breaking_index, dominant_mode};
+use shatter_core::breaking::{BreakRule, Thresholds, breaking_index, dominant_mode};
 use shatter_core::cell_list::NeighbourList;
 use shatter_core::events::BreakEvent;
 use shatter_core::integrator::{Dof, Scheme};
 use shatter_core::math::rotation_from_vector;
+use shatter_core::rng::Xoshiro256PlusPlus;
 
-use crate::beam::{BeamLoads, BeamRest, BeamStiffness, beam_loads_rotated};
+use crate::beam::{BeamLoads, BeamMaterial, BeamRest, BeamStiffness, beam_loads_rotated};
 use crate::contact::{ContactLaw, ContactLoads, SphereState, sphere_plate, sphere_sphere};
 
 /// Parallel loops over fewer elements than this run on one thread: below it the
@@ -78,6 +79,8 @@ pub struct Beams {
     pub strain_threshold: Vec<f64>,
     /// Bending threshold Θ_th of each beam (rad).
     pub theta_threshold: Vec<f64>,
+    /// Whether each beam is intact; written by the step alone (a broken beam's
+    /// loads are zeroed when it breaks).
     pub intact: Vec<bool>,
     pub state: Vec<BeamState>,
     out: Vec<BeamOut>,
@@ -129,10 +132,74 @@ pub struct StepParams {
 /// joins each pair.
 struct Contacts {
     list: NeighbourList,
+    /// The beam of each pair if an intact one joins it (or one broke since the
+    /// last rebuild), else [`NO_BEAM`].
     beam: Vec<u32>,
     loads: Vec<ContactLoads>,
     adjacency_start: Vec<u32>,
     adjacency: Vec<u32>,
+    /// With healing: per pair, the number of consecutive steps (up to the
+    /// last) in which it was pressed without an intact beam (the "pressed
+    /// since" clock, in steps). Empty without healing.
+    pressed: Vec<u32>,
+    /// The pairs and clocks before the last rebuild, to carry the clocks over.
+    previous_pairs: Vec<(u32, u32)>,
+    previous_pressed: Vec<u32>,
+}
+
+/// Healing of pressed contacts (docs/model.md §4): two particles that no
+/// intact beam joins and that are pressed together (overlap > 0 and a
+/// compressive normal force) for the healing time t_h get a new, undeformed
+/// beam.
+#[derive(Clone, Debug)]
+pub struct Healing {
+    /// Healing time t_h (s), ≥ 0; `f64::INFINITY` tracks the clocks but never heals.
+    pub time: f64,
+    /// What the new beams are made of.
+    pub material: BeamMaterial,
+    /// The distribution of the new beams' thresholds (the run's distribution).
+    pub thresholds: Thresholds,
+    /// The random stream of the new beams' thresholds, drawn in the order the
+    /// beams are created.
+    pub rng: Xoshiro256PlusPlus,
+}
+
+/// A beam created by healing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HealEvent {
+    /// The step at whose end the beam was created (1-based, as break events).
+    pub step: u64,
+    /// Its time (s).
+    pub time: f64,
+    /// The new beam's index.
+    pub beam: u32,
+    pub i: u32,
+    pub j: u32,
+}
+
+/// The healing state of a solid.
+struct Healer {
+    /// Consecutive pressed steps that heal: n_h = max(1, ⌈t_h/Δt⌉); u32::MAX never heals.
+    steps: u32,
+    material: BeamMaterial,
+    thresholds: Thresholds,
+    rng: Xoshiro256PlusPlus,
+    events: Vec<HealEvent>,
+    healed: usize,
+}
+
+/// Consecutive pressed steps n_h = max(1, ⌈t_h/Δt⌉) after which a pair heals
+/// (docs/model.md §4): a pair pressed at the end of n_h consecutive steps has
+/// been pressed for n_h Δt ≥ t_h. `u32::MAX` (never) for t_h = ∞ or beyond
+/// 4·10⁹ steps. The ceiling forgives round-off of 10⁻⁹ steps, so that
+/// t_h = 10 Δt gives 10.
+pub fn healing_steps(time: f64, dt: f64) -> u32 {
+    let n = (time / dt - 1e-9).ceil().max(1.0);
+    if n.is_finite() && n < f64::from(u32::MAX) {
+        n as u32
+    } else {
+        u32::MAX
+    }
 }
 
 /// The solid and its time step.
@@ -161,6 +228,9 @@ pub struct Solid {
     /// Per particle, the load (N) that beams, contacts and plate exerted on a
     /// prescribed particle in the last step; empty until one is prescribed.
     reaction: Vec<DVec3>,
+    healer: Option<Healer>,
+    /// Beams the solid was built with (before any healing).
+    initial_beams: usize,
 }
 
 /// Wall time per stage of [`Solid::step`] (s), for `summary.json` and benchmarks.
@@ -173,6 +243,8 @@ pub struct StageTimers {
     pub contacts: f64,
     pub gather: f64,
     pub correct: f64,
+    /// Healing: the new beams and the beam adjacency they need.
+    pub heal: f64,
 }
 
 /// The particles a solid starts from.
@@ -218,16 +290,17 @@ fn chunked_sum_indexed(n: usize, scratch: &mut Vec<f64>, f: impl Fn(usize) -> f6
     scratch.iter().sum()
 }
 
-/// CSR adjacency of `pairs` per particle: entries `k << 1 | side`, in increasing k.
+/// CSR adjacency of the indexed `pairs` per particle: entries `k << 1 | side`
+/// for the pair of index k, in the order given (increasing k).
 fn build_adjacency(
     n: usize,
-    pairs: impl Iterator<Item = [u32; 2]> + Clone,
+    pairs: impl Iterator<Item = (usize, [u32; 2])> + Clone,
     start: &mut Vec<u32>,
     list: &mut Vec<u32>,
 ) {
     start.clear();
     start.resize(n + 1, 0);
-    for [a, b] in pairs.clone() {
+    for (_, [a, b]) in pairs.clone() {
         start[a as usize + 1] += 1;
         start[b as usize + 1] += 1;
     }
@@ -238,7 +311,7 @@ fn build_adjacency(
     list.resize(start[n] as usize, 0);
     // Fill with start[p] as the cursor of p (no scratch allocation); afterwards
     // start[p] holds the old start[p + 1], so shift it back by one.
-    for (k, [a, b]) in pairs.enumerate() {
+    for (k, [a, b]) in pairs {
         list[start[a as usize] as usize] = (k as u32) << 1;
         start[a as usize] += 1;
         list[start[b as usize] as usize] = ((k as u32) << 1) | 1;
@@ -313,7 +386,12 @@ impl Solid {
                 loads: Vec::new(),
                 adjacency_start: Vec::new(),
                 adjacency: Vec::new(),
+                pressed: Vec::new(),
+                previous_pairs: Vec::new(),
+                previous_pressed: Vec::new(),
             },
+            healer: None,
+            initial_beams: 0,
             params,
             step: 0,
             time: 0.0,
@@ -329,6 +407,7 @@ impl Solid {
         for b in beams {
             solid.push_beam(b);
         }
+        solid.initial_beams = solid.beams.len();
         solid.rebuild_beam_adjacency();
         solid.rebuild_contacts();
         solid
@@ -364,21 +443,73 @@ impl Solid {
         self.rebuild_contacts();
     }
 
+    /// The per-particle lists of the intact beams (broken beams carry no load,
+    /// and with healing they can outnumber the intact ones many times).
     fn rebuild_beam_adjacency(&mut self) {
         let n = self.particles.radius.len();
         let b = &mut self.beams;
+        let intact = &b.intact;
         build_adjacency(
             n,
-            b.ends.iter().copied(),
+            b.ends
+                .iter()
+                .copied()
+                .enumerate()
+                .filter(|(k, _)| intact[*k]),
             &mut b.adjacency_start,
             &mut b.adjacency,
         );
     }
 
-    /// Rebuilds the neighbour list and marks the pairs joined by a beam.
+    /// Turns on healing of pressed contacts (docs/model.md §4). The clocks
+    /// start at zero now.
+    pub fn set_healing(&mut self, healing: Healing) {
+        self.healer = Some(Healer {
+            steps: healing_steps(healing.time, self.params.dt),
+            material: healing.material,
+            thresholds: healing.thresholds,
+            rng: healing.rng,
+            events: Vec::new(),
+            healed: 0,
+        });
+        let c = &mut self.contacts;
+        c.pressed.clear();
+        c.pressed.resize(c.list.pairs.len(), 0);
+    }
+
+    /// The beams created by healing in the last step, in pair order (empty
+    /// without healing).
+    pub fn heal_events(&self) -> &[HealEvent] {
+        self.healer.as_ref().map_or(&[], |h| &h.events)
+    }
+
+    /// Beams created by healing so far.
+    pub fn healed(&self) -> usize {
+        self.healer.as_ref().map_or(0, |h| h.healed)
+    }
+
+    /// Beams the solid was built with.
+    pub fn initial_beams(&self) -> usize {
+        self.initial_beams
+    }
+
+    /// Rebuilds the neighbour list now (it is rebuilt by the step whenever a
+    /// particle may have moved into range; this is for tests and tools).
+    pub fn rebuild_neighbours(&mut self) {
+        self.rebuild_contacts();
+    }
+
+    /// Rebuilds the neighbour list and marks the pairs joined by a beam; with
+    /// healing, carries each surviving pair's clock over.
     fn rebuild_contacts(&mut self) {
         let p = &self.particles;
         let c = &mut self.contacts;
+        let healing = self.healer.is_some();
+        if healing {
+            c.previous_pairs.clear();
+            c.previous_pairs.extend_from_slice(&c.list.pairs);
+            std::mem::swap(&mut c.previous_pressed, &mut c.pressed);
+        }
         c.list.build(&p.translation.x, &p.radius);
         self.rebuilds += 1;
         let beams = &self.beams;
@@ -387,8 +518,11 @@ impl Solid {
             let (lo, hi) = (a.min(b), a.max(b));
             let start = beams.adjacency_start[lo as usize] as usize;
             let end = beams.adjacency_start[lo as usize + 1] as usize;
+            // The last beam of the pair: with healing a pair can have broken
+            // beams and, after them, one intact.
             beams.adjacency[start..end]
                 .iter()
+                .rev()
                 .map(|e| e >> 1)
                 .find(|&k| {
                     let [i, j] = beams.ends[k as usize];
@@ -398,10 +532,30 @@ impl Solid {
         }));
         c.loads.clear();
         c.loads.resize(c.list.pairs.len(), ContactLoads::default());
+        if healing {
+            // Both lists are sorted: one merge finds each new pair's old clock.
+            c.pressed.clear();
+            let mut old = 0;
+            for pair in &c.list.pairs {
+                while old < c.previous_pairs.len() && c.previous_pairs[old] < *pair {
+                    old += 1;
+                }
+                let clock = if c.previous_pairs.get(old) == Some(pair) {
+                    c.previous_pressed[old]
+                } else {
+                    0
+                };
+                c.pressed.push(clock);
+            }
+        }
         let n = p.radius.len();
         build_adjacency(
             n,
-            c.list.pairs.iter().map(|&(a, b)| [a, b]),
+            c.list
+                .pairs
+                .iter()
+                .enumerate()
+                .map(|(k, &(a, b))| (k, [a, b])),
             &mut c.adjacency_start,
             &mut c.adjacency,
         );
@@ -489,6 +643,9 @@ impl Solid {
         self.collect_breaks();
         lap(&mut self.timers.breaks);
         self.contact_loads();
+        if self.healer.is_some() {
+            self.update_pressed();
+        }
         lap(&mut self.timers.contacts);
         self.gather();
         lap(&mut self.timers.gather);
@@ -507,6 +664,85 @@ impl Solid {
         lap(&mut self.timers.correct);
         self.step += 1;
         self.time = self.step as f64 * dt;
+        if self.healer.is_some() {
+            self.heal();
+            lap(&mut self.timers.heal);
+        }
+    }
+
+    /// Advances each pair's clock: one more step if it is pressed now (no
+    /// intact beam, and a repulsive normal force, so overlap > 0), else zero.
+    fn update_pressed(&mut self) {
+        let c = &mut self.contacts;
+        let x = &self.particles.translation.x;
+        let intact = &self.beams.intact;
+        c.pressed
+            .par_iter_mut()
+            .zip(c.list.pairs.par_iter())
+            .zip(c.loads.par_iter())
+            .zip(c.beam.par_iter())
+            .with_min_len(MIN_PAR_LEN)
+            .for_each(|(((clock, &(a, b)), loads), &beam)| {
+                let bonded = beam != NO_BEAM && intact[beam as usize];
+                // The force on a points from b to a when it pushes them apart.
+                let pressed = !bonded && loads.force.dot(x[a as usize] - x[b as usize]) > 0.0;
+                *clock = if pressed { clock.saturating_add(1) } else { 0 };
+            });
+    }
+
+    /// Joins every pair pressed for n_h steps by a new beam whose rest state is
+    /// the present state (end of the step), in pair order.
+    fn heal(&mut self) {
+        let Some(h) = self.healer.as_mut() else {
+            return;
+        };
+        h.events.clear();
+        let need = h.steps;
+        if need == u32::MAX {
+            return;
+        }
+        let c = &mut self.contacts;
+        let p = &self.particles;
+        let b = &mut self.beams;
+        let mut k = 0;
+        let mut added = false;
+        while let Some(offset) = c.pressed[k..].iter().position(|&n| n >= need) {
+            k += offset;
+            let (i, j) = c.list.pairs[k];
+            let (xi, xj) = (p.translation.x[i as usize], p.translation.x[j as usize]);
+            let rest = BeamRest::from_current(
+                xi,
+                xj,
+                p.orientation[i as usize],
+                p.orientation[j as usize],
+            );
+            let (strain_threshold, theta_threshold) = h.thresholds.draw(&mut h.rng);
+            let index = b.ends.len() as u32;
+            b.ends.push([i, j]);
+            b.stiffness.push(h.material.stiffness(rest.length));
+            b.rest.push(rest);
+            b.strain_threshold.push(strain_threshold);
+            b.theta_threshold.push(theta_threshold);
+            b.intact.push(true);
+            b.state.push(BeamState::default());
+            b.out.push(BeamOut::default());
+            b.broke.push(false);
+            c.beam[k] = index;
+            c.pressed[k] = 0;
+            h.events.push(HealEvent {
+                step: self.step,
+                time: self.time,
+                beam: index,
+                i,
+                j,
+            });
+            h.healed += 1;
+            added = true;
+            k += 1;
+        }
+        if added {
+            self.rebuild_beam_adjacency();
+        }
     }
 
     fn beam_loads(&mut self) {
@@ -521,9 +757,9 @@ impl Solid {
             .enumerate()
             .with_min_len(MIN_PAR_LEN)
             .for_each(|(k, ((out, state), broke))| {
-                *broke = false;
+                // A broken beam's output was zeroed when it broke, and its flag
+                // cleared by `collect_breaks`: nothing to touch.
                 if !b.intact[k] {
-                    *out = BeamOut::default();
                     return;
                 }
                 let [i, j] = b.ends[k];
@@ -537,15 +773,14 @@ impl Solid {
                     energy: loads.energy,
                 };
                 let theta = state.theta_i.max(state.theta_j);
-                if breaking_index(
+                *broke = breaking_index(
                     rule,
                     loads.strain,
                     theta,
                     b.strain_threshold[k],
                     b.theta_threshold[k],
-                ) >= 1.0
-                {
-                    *broke = true;
+                ) >= 1.0;
+                if *broke {
                     *out = BeamOut::default();
                 } else {
                     *out = BeamOut {
@@ -565,6 +800,7 @@ impl Solid {
         let mut k = 0;
         while let Some(offset) = b.broke[k..].iter().position(|&f| f) {
             k += offset;
+            b.broke[k] = false;
             b.intact[k] = false;
             b.broken_count += 1;
             let [i, j] = b.ends[k];

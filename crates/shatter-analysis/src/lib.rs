@@ -1,5 +1,6 @@
 //! The measurements of docs/experiments.md parts A (three-point bending), B (impact
-//! fragmentation) and D (fiber bundles) from run directories and campaigns:
+//! fragmentation) and D (fiber bundles) from run directories and campaigns, and
+//! C4 (the scanner analysis) from pictures of fragments:
 //! plain structs read from the files ([`input`], [`bend_input`]), one pure
 //! function per measurement returning table rows, and plots over those rows
 //! ([`plot`], [`heatmap`]). `shatter analyze` is a thin front end over this crate.
@@ -20,6 +21,10 @@
 //! | B6 D_tot(v₀) power laws | [`total_damage`](mod@total_damage) | [`TotalDamageRow`], [`TotalDamageFit`] | [`total_damage()`](total_damage::total_damage) |
 //! | the stop rule's effect | [`stop_rule`] | [`stop_rule::StopRuleRun`], [`stop_rule::BreakRateRow`] | [`stop_rule::stop_rule`] |
 //! | B7 Hertz regime | [`elastic`](mod@elastic) | [`ElasticRow`], [`ElasticFit`] | [`elastic()`](elastic::elastic) |
+//! | C1 ⟨M_max⟩, ⟨M_2nd⟩, v_c, flattening per preset | [`plastic`] | [`plastic::PlasticOrderRow`], [`plastic::PlasticVcRow`] | [`plastic::plastic_order`] |
+//! | C2 p(m) and its exponent per preset | [`plastic`] | [`plastic::PlasticMassBinRow`], [`plastic::PlasticExponentRow`] | [`plastic::plastic_masses`] |
+//! | C3 splash angle Φ by number and mass | [`plastic`] | [`plastic::SplashBinRow`], [`plastic::SplashRow`] | [`plastic::splash`] |
+//! | C4 scanner analysis of fragment pictures | [`scan`] | [`scan::FragmentRow`], [`scan::ScanMassBinRow`], [`scan::MassExponentRow`] | [`scan::analyze_scans`] |
 //! | D1 fiber-bundle avalanches P(Δ) | [`fbm`] | [`fbm::AvalancheBinRow`], [`fbm::AvalancheExponentRow`] | [`fbm::fbm_avalanches`] |
 //! | D2 fiber-bundle D(m) at the peak | [`fbm`] | [`fbm::DamageAtPeakRow`] | [`fbm::fbm_damage`] |
 //!
@@ -40,8 +45,11 @@ pub mod input;
 pub mod mass_distribution;
 pub mod mean_mass;
 pub mod order_parameter;
+pub mod plastic;
 pub mod plot;
 pub mod points;
+pub mod render;
+pub mod scan;
 pub mod stop_rule;
 pub mod table;
 pub mod total_damage;

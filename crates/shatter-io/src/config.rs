@@ -30,6 +30,23 @@ pub struct ConfigSource<'a> {
     pub name: &'a str,
     /// The complete, commented default config (every key present).
     pub default_toml: &'a str,
+    /// Named sets of values that one key selects (e.g. `breaking.preset`).
+    pub presets: &'a [Preset<'a>],
+}
+
+/// A named set of values selected by one key of the config: where the key
+/// names the preset, each of its values replaces the default, unless the
+/// user's file or a `--set` gives that key too (explicit keys win). The
+/// resolved config shows the values that were used.
+#[derive(Clone, Copy, Debug)]
+pub struct Preset<'a> {
+    /// The dotted key that selects presets, e.g. `breaking.preset`.
+    pub key: &'a str,
+    /// The value of that key that selects this one, e.g. `tension`.
+    pub name: &'a str,
+    /// The keys it sets: dotted key and value as TOML, e.g.
+    /// `("breaking.strain_threshold", "0.02")`.
+    pub values: &'a [(&'a str, &'a str)],
 }
 
 /// Where a value of the resolved config came from.
@@ -260,7 +277,43 @@ where
     if let Some(seed) = seed {
         layers.apply_seed(&mut merged, seed);
     }
+    apply_presets(src.presets, &layers.origins, &mut merged);
     layers.resolve(src, merged)
+}
+
+/// Sets the values of the selected presets that the user did not set.
+fn apply_presets(
+    presets: &[Preset],
+    explicit: &HashMap<String, Provenance>,
+    merged: &mut toml::Table,
+) {
+    for preset in presets {
+        let chosen = lookup(merged, preset.key).and_then(toml::Value::as_str) == Some(preset.name);
+        if !chosen {
+            continue;
+        }
+        for (key, raw) in preset.values {
+            if explicit.contains_key(*key) {
+                continue;
+            }
+            let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+                .ok()
+                .and_then(|mut t| t.remove("v"))
+                .unwrap_or_else(|| {
+                    panic!("preset {}: {key} = {raw} is not a TOML value", preset.name)
+                });
+            let mut path: Vec<&str> = key.split('.').collect();
+            let leaf = path.pop().expect("a dotted key");
+            let mut table = &mut *merged;
+            for part in path {
+                table = match table.get_mut(part) {
+                    Some(toml::Value::Table(t)) => t,
+                    _ => panic!("preset {}: {key} is not a key of the defaults", preset.name),
+                };
+            }
+            table.insert(leaf.to_string(), value);
+        }
+    }
 }
 
 /// Loads the defaults of `src` alone; a test that this succeeds guards the

@@ -12,6 +12,7 @@ use shatter_io::config::{ConfigError, ConfigSource, check_default, load, to_reso
 const IMPACT: ConfigSource<'static> = ConfigSource {
     name: "impact",
     default_toml: DEFAULT_TOML,
+    presets: &[],
 };
 
 /// A scratch directory of its own for each test, removed on drop.

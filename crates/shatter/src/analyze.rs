@@ -82,6 +82,21 @@ pub enum Measurement {
     /// --rate-bin. Tables stop_rule_runs.csv, stop_rule_rate.csv, plot
     /// stop_rule_rate.
     StopRule,
+    /// C1: <M_max/M_tot>, <M_2nd/M_tot> and the flattening 1 - H/H0 against v0
+    /// (and v0/v_c) per breaking preset, v_c where <M_2nd/M_tot> peaks (bootstrap
+    /// over seeds and half the grid step). Tables c1_order_parameter.csv,
+    /// c1_critical_velocity.csv, plot c1_order_parameter.
+    PlasticOrder,
+    /// C2: p(m) per (preset, v0), the largest fragment of each run left out, and
+    /// its exponent tau by maximum likelihood with a bootstrap interval. Tables
+    /// c2_mass_distribution.csv, c2_mass_exponents.csv, plot c2_mass_distribution.
+    PlasticMasses,
+    /// C3: distribution of the splash angle Phi between fragment velocity and
+    /// impact direction, by number and by mass, in 10 degree bins. Tables
+    /// c3_splash_angle.csv, c3_splash_summary.csv, plot c3_splash_angle.
+    Splash,
+    /// C1-C3 from the same runs.
+    Plastic,
     /// D1: fiber-bundle avalanche sizes P(Delta) and their exponent, whole loading
     /// and near failure (load-controlled `shatter fbm` runs).
     FbmAvalanches,
@@ -747,6 +762,121 @@ fn write_provenance(out: &Path, args: &AnalyzeArgs, runs: &[Run]) -> Result<(), 
     })
 }
 
+/// Part C: the plastic presets' runs (docs/experiments.md C1-C3).
+fn plastic(args: &AnalyzeArgs) -> Result<(), Failure> {
+    use shatter_analysis::plastic::{
+        load_plastic_runs, plastic_masses, plastic_order, plot_plastic_masses, plot_plastic_order,
+        plot_splash, splash,
+    };
+    let m = args.measurement;
+    let runs = load_plastic_runs(&args.inputs).map_err(fail)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&args.inputs[0]));
+    std::fs::create_dir_all(&out)
+        .map_err(|e| Failure::run(format!("cannot create {}: {e}", out.display())))?;
+    println!(
+        "{} impact runs from {} input(s); output in {}",
+        runs.len(),
+        args.inputs.len(),
+        out.display()
+    );
+    let all = m == Measurement::Plastic;
+    if all || m == Measurement::PlasticOrder {
+        println!("C1 largest fragments against v0 per preset");
+        let bootstrap = Bootstrap {
+            replicas: args.bootstrap,
+            ..Bootstrap::default()
+        };
+        let order = plastic_order(&runs, bootstrap);
+        table(&out, "c1_order_parameter", &order.rows)?;
+        table(&out, "c1_critical_velocity", &order.vcs)?;
+        figure(&out, "c1_order_parameter", &plot_plastic_order(&order))?;
+        println!(
+            "  {:<16} {:>10} {:>5} {:>22} {:>22} {:>20} {:>9}",
+            "preset", "v0 (m/s)", "runs", "<M_max/M_tot>", "<M_2nd/M_tot>", "flattening", "healed"
+        );
+        for r in &order.rows {
+            println!(
+                "  {:<16} {:>10.4} {:>5} {:>22} {:>22} {:>20} {:>9.0}",
+                r.preset,
+                r.velocity,
+                r.runs,
+                pm(r.m_max_over_m_tot, r.m_max_over_m_tot_err),
+                pm(r.m_second_over_m_tot, r.m_second_over_m_tot_err),
+                pm(r.flattening, r.flattening_err),
+                r.healed_beams
+            );
+        }
+        for c in &order.vcs {
+            println!(
+                "  {} (R = {}): v_c = {} m/s (bootstrap {:.2}, grid step {:.1}){}",
+                c.preset,
+                mm(c.radius),
+                fit_pm(c.vc, c.vc_err),
+                c.vc_err_bootstrap,
+                c.grid_step,
+                if c.bracketed {
+                    ""
+                } else {
+                    " — maximum at the edge of the sampled v0 range: v_c not determined"
+                }
+            );
+        }
+    }
+    if all || m == Measurement::PlasticMasses {
+        println!("C2 fragment mass distributions per preset");
+        let masses =
+            plastic_masses(&runs, args.bins_per_decade, args.powerlaw_replicas).map_err(fail)?;
+        table(&out, "c2_mass_distribution", &masses.bins)?;
+        table(&out, "c2_mass_exponents", &masses.exponents)?;
+        figure(
+            &out,
+            "c2_mass_distribution",
+            &plot_plastic_masses(&masses, &runs),
+        )?;
+        for e in &masses.exponents {
+            let fit = if e.tau.is_finite() {
+                format!(
+                    "tau = {} (95 % [{:.3}, {:.3}]), tail {} from m_min = {:.3e} kg",
+                    fit_pm(e.tau, e.tau_err),
+                    e.tau_ci_lo,
+                    e.tau_ci_hi,
+                    e.tail,
+                    e.m_min
+                )
+            } else {
+                format!("tau not determined ({})", e.note)
+            };
+            println!(
+                "  {:<16} v0 = {:>8.4}: {} fragments; {fit}",
+                e.preset, e.velocity, e.fragments
+            );
+        }
+    }
+    if all || m == Measurement::Splash {
+        println!("C3 splash angle per preset");
+        let s = splash(&runs).map_err(fail)?;
+        table(&out, "c3_splash_angle", &s.bins)?;
+        table(&out, "c3_splash_summary", &s.rows)?;
+        figure(&out, "c3_splash_angle", &plot_splash(&s, &runs))?;
+        for r in &s.rows {
+            println!(
+                "  {:<16} v0 = {:>8.4}: {} moving fragments, mean Phi {:.1} deg (mass-weighted {:.1}), within 60-120 deg: {:.3} of fragments, {:.3} of mass",
+                r.preset,
+                r.velocity,
+                r.fragments,
+                r.mean_phi,
+                r.mass_weighted_mean_phi,
+                r.lateral_fraction,
+                r.lateral_mass_fraction
+            );
+        }
+    }
+    Ok(())
+}
+
 pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
     use Measurement::*;
     check_args(args)?;
@@ -759,6 +889,9 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
         BendForce | BendDamage | BendBursts | BendCrack | BendProfile | BendStress | BendAll
     ) {
         return bend::run(args);
+    }
+    if matches!(m, PlasticOrder | PlasticMasses | Splash | Plastic) {
+        return plastic(args);
     }
     // v_c from B2 needs the fragments unless given
     let needs_vc = matches!(m, MassDistribution | DamageRate | TotalDamage) && args.vc.is_none();
@@ -805,7 +938,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
         Elastic => b7(s, args, &out),
         StopRule => stop_rule(s, args, &out),
         FbmAvalanches | FbmDamage | BendForce | BendDamage | BendBursts | BendCrack
-        | BendProfile | BendStress | BendAll => {
+        | BendProfile | BendStress | BendAll | PlasticOrder | PlasticMasses | Splash | Plastic => {
             unreachable!("handled before the impact runs are read")
         }
         All => {

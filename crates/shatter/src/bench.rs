@@ -16,6 +16,7 @@ use shatter_2d::config::BendConfig;
 use shatter_2d::solid::StageTimers;
 use shatter_3d::config::ImpactConfig;
 use shatter_core::integrator::Scheme;
+use shatter_io::config::load;
 
 use crate::impact_run::build_impact;
 use crate::{Failure, thread_pool};
@@ -54,6 +55,11 @@ pub struct BenchArgs {
     /// Impact: also write the sample as a LAMMPS data file (bench/lammps).
     #[arg(long)]
     pub export_lammps: Option<PathBuf>,
+    /// Impact: override a key of the default config, e.g. `--set
+    /// breaking.preset=bending-healing` (repeatable); --radius, --velocity and
+    /// --integrator still apply.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
     /// Bend: length of the bar in cells (`bar.length_cells`).
     #[arg(long, default_value_t = 200)]
     pub length_cells: usize,
@@ -88,7 +94,11 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
 fn impact(args: &BenchArgs) -> Result<(), Failure> {
     let steps = args.steps.unwrap_or(2000);
     let warmup = args.warmup.unwrap_or(200);
-    let mut cfg = ImpactConfig::default();
+    let mut cfg: ImpactConfig =
+        load(&crate::impact_run::SOURCE, None, &args.sets, None).map_err(|e| Failure {
+            code: 2,
+            messages: e.messages(),
+        })?;
     cfg.sample.radius = args.radius;
     cfg.impact.velocity = args.velocity;
     cfg.run.integrator = scheme(&args.integrator)?;
@@ -139,6 +149,13 @@ fn impact(args: &BenchArgs) -> Result<(), Failure> {
                 "  stage seconds (warm-up included): {:?}",
                 impact.solid.timers
             );
+            if impact.solid.healed() > 0 {
+                println!(
+                    "  healed beams: {} (beams now {})",
+                    impact.solid.healed(),
+                    impact.solid.beams.len()
+                );
+            }
             Ok::<_, Failure>((seconds, impact.solid.beams.broken()))
         })?;
         let per_step = seconds / steps as f64;

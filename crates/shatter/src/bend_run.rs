@@ -20,6 +20,7 @@ use crate::{Failure, RunArgs, interrupt_flag, thread_pool};
 pub const SOURCE: ConfigSource<'static> = ConfigSource {
     name: "bend",
     default_toml: DEFAULT_TOML,
+    presets: &[],
 };
 
 /// The columns of `impact`'s breaks.csv, plus the height of the break along

@@ -5,14 +5,16 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
+use glam::DVec3;
 use serde_json::json;
 use shatter_3d::bonds::bond_pairs;
 use shatter_3d::cache::{cached_packing, default_cache_dir};
-use shatter_3d::config::{DEFAULT_TOML, ImpactConfig};
+use shatter_3d::config::{BREAKING_PRESETS, DEFAULT_TOML, ImpactConfig};
+use shatter_3d::fragments::splash_angle;
 use shatter_3d::impact::{Impact, StopReason, packing_params};
 use shatter_analysis::mean_mass::moment_ratio;
 use shatter_core::events::BreakEvent;
-use shatter_io::config::{ConfigSource, load, to_resolved_toml};
+use shatter_io::config::{ConfigSource, Preset, load, to_resolved_toml};
 use shatter_io::rundir::{CsvTable, Field, RunDir, write_atomic, write_json};
 use shatter_io::vtk::{Encoding, PvdSeries, write_lines, write_spheres};
 
@@ -23,7 +25,19 @@ use crate::{Failure, RunArgs, interrupt_flag, thread_pool};
 pub const SOURCE: ConfigSource<'static> = ConfigSource {
     name: "impact",
     default_toml: DEFAULT_TOML,
+    presets: &PRESETS,
 };
+
+/// `breaking.preset` (docs/model.md §4).
+const PRESETS: [Preset<'static>; 3] = [preset(0), preset(1), preset(2)];
+
+const fn preset(k: usize) -> Preset<'static> {
+    Preset {
+        key: "breaking.preset",
+        name: BREAKING_PRESETS[k].0,
+        values: BREAKING_PRESETS[k].1,
+    }
+}
 
 pub const BREAKS_HEADER: &[&str] = &[
     "step", "time", "beam", "i", "j", "x", "y", "z", "strain", "theta_i", "theta_j", "mode",
@@ -41,7 +55,16 @@ pub const TIMESERIES_HEADER: &[&str] = &[
     "plate_force",
     "cm_velocity_z",
     "compression",
+    "damage_initial",
+    "beams",
+    "healed_beams",
 ];
+/// The final state of every particle: position, radius and fragment (the
+/// rank of `fragments.csv`), e.g. for `shatter render-scan`.
+pub const PARTICLES_HEADER: &[&str] = &["particle", "x", "y", "z", "radius", "fragment"];
+/// Healed beams (docs/model.md §4): the step and time at whose end the beam was
+/// created, its two particles and its index among all beams.
+pub const HEALS_HEADER: &[&str] = &["step", "time", "i", "j", "beam"];
 pub const FRAGMENT_HISTORY_HEADER: &[&str] = &[
     "step",
     "time",
@@ -65,6 +88,10 @@ pub const FRAGMENTS_HEADER: &[&str] = &[
     "inertia_1",
     "inertia_2",
     "inertia_3",
+    "direction_x",
+    "direction_y",
+    "direction_z",
+    "splash_angle_deg",
 ];
 
 /// The columns of `BREAKS_HEADER` for one break event (docs/model.md §1.2), shared
@@ -86,6 +113,9 @@ pub fn break_fields(e: &BreakEvent) -> [Field<'static>; 13] {
         Field::F64(e.energy),
     ]
 }
+
+/// The sample moves towards the plate along −z (docs/model.md §3.4).
+const IMPACT_DIRECTION: DVec3 = DVec3::NEG_Z;
 
 /// Loads the impact config of the command line; errors exit with code 2.
 pub fn load_config(args: &RunArgs) -> Result<ImpactConfig, Failure> {
@@ -195,6 +225,17 @@ fn print_summary(s: &serde_json::Value, dir: &Path) {
         s["coordination"].as_f64().unwrap_or(0.0)
     );
     println!("  fragments            {}", s["fragments"]);
+    if s["healed_beams"].as_u64().unwrap_or(0) > 0 {
+        println!(
+            "  healed beams         {} (damage over the initial beams {:.4})",
+            s["healed_beams"],
+            s["damage_initial"].as_f64().unwrap_or(0.0)
+        );
+    }
+    println!(
+        "  flattening           {:.4} (1 − H/H₀ of the largest fragment along the impact axis)",
+        s["flattening"].as_f64().unwrap_or(0.0)
+    );
     println!(
         "  max plate overlap    {:.3} r (largest ξ/r_i; the limit is {PLATE_OVERLAP_LIMIT})",
         s["max_plate_overlap_over_radius"].as_f64().unwrap_or(0.0)
@@ -292,6 +333,9 @@ fn timeseries_row(impact: &mut Impact, table: &mut CsvTable) -> Result<(), Failu
         Field::F64(force),
         Field::F64(impact.cm_velocity),
         Field::F64(impact.max_compression),
+        Field::F64(impact.damage_initial()),
+        Field::U64(impact.solid.beams.len() as u64),
+        Field::U64(impact.solid.healed() as u64),
     ])?;
     impact
         .check_energy(kinetic, elastic)
@@ -325,6 +369,7 @@ pub fn execute(
     };
 
     let mut breaks = CsvTable::create(&dir.path("breaks.csv"), BREAKS_HEADER)?;
+    let mut heals = CsvTable::create(&dir.path("heals.csv"), HEALS_HEADER)?;
     let mut series = CsvTable::create(&dir.path("timeseries.csv"), TIMESERIES_HEADER)?;
     let vtk_dir = dir.subdir("vtk")?;
     let mut particles_pvd = PvdSeries::new(vtk_dir.join("particles.pvd"))?;
@@ -362,6 +407,15 @@ pub fn execute(
         for e in impact.solid.events() {
             breaks.row(&break_fields(e))?;
         }
+        for h in impact.solid.heal_events() {
+            heals.row(&[
+                Field::U64(h.step),
+                Field::F64(h.time),
+                Field::U64(h.i.into()),
+                Field::U64(h.j.into()),
+                Field::U64(h.beam.into()),
+            ])?;
+        }
         let step = impact.solid.step;
         stop = impact.stop_reason();
         if step.is_multiple_of(series_every) || stop.is_some() {
@@ -397,13 +451,16 @@ pub fn execute(
         &mut beams_pvd,
     )?;
     breaks.flush()?;
+    heals.flush()?;
     series.flush()?;
     history.flush()?;
     let loop_seconds = loop_start.elapsed().as_secs_f64();
 
-    let (_, fragments) = impact.fragments();
+    let (fragment_of, fragments) = impact.fragments();
     let mut table = CsvTable::create(&dir.path("fragments.csv"), FRAGMENTS_HEADER)?;
     for f in &fragments {
+        let direction = f.velocity.normalize_or(DVec3::splat(f64::NAN));
+        let angle = splash_angle(f.velocity, IMPACT_DIRECTION).to_degrees();
         table.row(&[
             Field::U64(f.id.into()),
             Field::U64(f.particles.into()),
@@ -417,9 +474,26 @@ pub fn execute(
             Field::F64(f.principal_moments[0]),
             Field::F64(f.principal_moments[1]),
             Field::F64(f.principal_moments[2]),
+            Field::F64(direction.x),
+            Field::F64(direction.y),
+            Field::F64(direction.z),
+            Field::F64(angle),
         ])?;
     }
     table.flush()?;
+    let mut particles = CsvTable::create(&dir.path("particles.csv"), PARTICLES_HEADER)?;
+    let p = &impact.solid.particles;
+    for (i, (x, f)) in p.translation.x.iter().zip(&fragment_of).enumerate() {
+        particles.row(&[
+            Field::U64(i as u64),
+            Field::F64(x.x),
+            Field::F64(x.y),
+            Field::F64(x.z),
+            Field::F64(p.radius[i]),
+            Field::U64((*f).into()),
+        ])?;
+    }
+    particles.flush()?;
 
     let total_mass = impact.solid.total_mass();
     let m_max = fragments.first().map_or(0.0, |f| f.mass);
@@ -438,6 +512,10 @@ pub fn execute(
         eprintln!("warning: {w}");
         warnings.push(w);
     }
+    // Permanent deformation: the largest fragment's height along the impact
+    // axis after the run, over 2R and over the sample's height at t = 0.
+    let height = impact.fragment_height(&fragment_of, 0);
+    let flattening = 1.0 - height / impact.initial_height;
     let summary = json!({
         "shatter_version": version,
         "shatter_commit": env!("SHATTER_COMMIT"),
@@ -452,7 +530,12 @@ pub fn execute(
         "particles": impact.solid.len(),
         "beams": impact.solid.beams.len(),
         "broken_beams": impact.solid.beams.broken(),
+        "initial_beams": impact.solid.initial_beams(),
+        "healed_beams": impact.solid.healed(),
         "damage": impact.damage(),
+        "damage_initial": impact.damage_initial(),
+        "height_over_diameter": height / (2.0 * cfg.sample.radius),
+        "flattening": flattening,
         "coordination": impact.coordination,
         "first_break_step": impact.first_break(),
         "fragments": fragments.len(),

@@ -16,6 +16,8 @@ mod campaign;
 mod fbm_run;
 mod impact_run;
 mod progress;
+mod render_run;
+mod scan_run;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -53,6 +55,11 @@ enum Command {
     Fbm(fbm_run::FbmArgs),
     /// Measurements of docs/experiments.md from runs or campaigns (tables + plots).
     Analyze(analyze::AnalyzeArgs),
+    /// C4 scanner analysis: fragments in photographs or scans (PNG/TIFF), their
+    /// areas, masses, shapes and mass distribution; `--synthetic` draws a test picture.
+    Scan(scan_run::ScanArgs),
+    /// Picture of a run's final fragments for the scanner, and the scanner's reading of it (docs/experiments.md C4).
+    RenderScan(render_run::RenderArgs),
 }
 
 /// Options shared by every experiment run.
@@ -189,6 +196,8 @@ fn main() -> ExitCode {
         Command::Collect(args) => campaign::collect(&args),
         Command::Fbm(args) => fbm_run::run(&args),
         Command::Analyze(args) => analyze::run(&args),
+        Command::Scan(args) => scan_run::run(&args),
+        Command::RenderScan(args) => render_run::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

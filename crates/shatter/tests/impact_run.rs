@@ -96,7 +96,7 @@ impl Table {
 }
 
 /// The files whose bytes must not depend on the thread count or the repeat.
-const RESULT_FILES: &[&str] = &["breaks.csv", "fragments.csv", "timeseries.csv"];
+const RESULT_FILES: &[&str] = &["breaks.csv", "heals.csv", "fragments.csv", "timeseries.csv"];
 
 fn assert_same_results(a: &Path, b: &Path) {
     for file in RESULT_FILES {
@@ -269,6 +269,109 @@ fn many_breaks_are_identical_for_one_and_two_threads() {
     let broken = summary(&one)["broken_beams"].as_u64().unwrap();
     assert!(broken > 100, "only {broken} breaks: the test means little");
     assert_same_results(&one, &two);
+}
+
+/// The bending-healing preset (docs/model.md §4) breaks and heals thousands of
+/// beams in a short run: the same bytes with one and two threads, and the
+/// healed beams in heals.csv, the damage accounting and the summary agree.
+#[test]
+fn healing_runs_are_identical_for_one_and_two_threads() {
+    let scratch = Scratch::new("threads-healing");
+    let args = [
+        "--set",
+        "breaking.preset=bending-healing",
+        "--set",
+        "run.max_time=2e-5",
+        "--set",
+        "output.snapshot_interval=0",
+    ];
+    let one = scratch.path("one");
+    let two = scratch.path("two");
+    impact(&scratch.0, &one, &[&args[..], &["--threads", "1"]].concat());
+    impact(&scratch.0, &two, &[&args[..], &["--threads", "2"]].concat());
+    assert_same_results(&one, &two);
+    let s = summary(&one);
+    let healed = s["healed_beams"].as_u64().unwrap();
+    let initial = s["initial_beams"].as_u64().unwrap();
+    let beams = s["beams"].as_u64().unwrap();
+    let broken = s["broken_beams"].as_u64().unwrap();
+    assert!(healed > 100, "only {healed} heals: the test means little");
+    assert_eq!(beams, initial + healed);
+    let heals = Table::read(&one.join("heals.csv"));
+    assert_eq!(heals.rows.len() as u64, healed);
+    // The new beams are numbered after the initial ones, in order.
+    let index = heals.column("beam");
+    assert_eq!(index[0], initial as f64);
+    assert_eq!(*index.last().unwrap(), (beams - 1) as f64);
+    let d = s["damage"].as_f64().unwrap();
+    let d0 = s["damage_initial"].as_f64().unwrap();
+    assert!((d - broken as f64 / beams as f64).abs() < 1e-15);
+    assert!((d0 - broken as f64 / initial as f64).abs() < 1e-15);
+    let series = Table::read(&one.join("timeseries.csv"));
+    let last = |name: &str| *series.column(name).last().unwrap();
+    assert_eq!(last("healed_beams"), healed as f64);
+    assert_eq!(last("beams"), beams as f64);
+    assert_eq!(last("damage_initial"), d0);
+}
+
+/// A preset sets its values in the resolved config; an explicit key wins.
+#[test]
+fn presets_set_their_values_and_explicit_keys_override_them() {
+    let scratch = Scratch::new("presets");
+    let run = scratch.path("run");
+    impact(
+        &scratch.0,
+        &run,
+        &[
+            "--set",
+            "breaking.preset=tension",
+            "--set",
+            "breaking.strain_threshold=0.05",
+            "--set",
+            "run.max_time=1e-7",
+        ],
+    );
+    let text = String::from_utf8(read(&run.join("config.toml"))).unwrap();
+    let cfg: toml::Table = toml::from_str(&text).unwrap();
+    let b = cfg["breaking"].as_table().unwrap();
+    assert_eq!(b["preset"].as_str(), Some("tension"));
+    assert_eq!(b["rule"].as_str(), Some("plastic"));
+    assert_eq!(b["bend_threshold_deg"].as_float(), Some(200.0));
+    assert_eq!(b["weibull_bend_scale_deg"].as_float(), Some(200.0));
+    assert_eq!(b["healing_time"].as_float(), Some(f64::INFINITY));
+    assert_eq!(
+        b["strain_threshold"].as_float(),
+        Some(0.05),
+        "the explicit key wins"
+    );
+    let healing = scratch.path("healing");
+    impact(
+        &scratch.0,
+        &healing,
+        &[
+            "--set",
+            "breaking.preset=bending-healing",
+            "--set",
+            "run.max_time=1e-7",
+        ],
+    );
+    let text = String::from_utf8(read(&healing.join("config.toml"))).unwrap();
+    let cfg: toml::Table = toml::from_str(&text).unwrap();
+    let b = cfg["breaking"].as_table().unwrap();
+    assert_eq!(b["healing_time"].as_float(), Some(0.0));
+    assert_eq!(b["bend_threshold_deg"].as_float(), Some(1.0));
+    assert_eq!(b["strain_threshold"].as_float(), Some(0.02));
+    let bad = impact_sets(
+        &scratch.0,
+        &scratch.path("bad").display().to_string(),
+        &["breaking.preset=shear"],
+    );
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("breaking.preset") && err.contains("bending-healing"),
+        "{err}"
+    );
 }
 
 /// `shatter config impact` prints TOML that, given back, is the default.
