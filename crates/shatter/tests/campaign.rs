@@ -681,4 +681,44 @@ fn exported_fragment_masses_give_the_mass_distributions() {
         compared += 1;
     }
     assert!(compared >= 2, "only {compared} tables compared");
+
+    // A campaign resumed from a thinned light copy and exported back into it
+    // leaves the copy as it was: its time series are not thinned again.
+    let thinned = scratch.path("thinned");
+    let thinned_dest = thinned.display().to_string();
+    let export_thinned = |from: &str| {
+        assert_success(
+            &shatter(
+                &scratch.0,
+                &[
+                    "collect",
+                    from,
+                    "--export",
+                    &thinned_dest,
+                    "--export-extra",
+                    "timeseries.csv",
+                    "--export-timeseries-every",
+                    "3",
+                ],
+            ),
+            "shatter collect --export-timeseries-every 3",
+        )
+    };
+    export_thinned(&dir);
+    let series = |root: &std::path::Path| -> Vec<Vec<u8>> {
+        finished_points(&out)
+            .iter()
+            .map(|p| read(&root.join("points").join(p).join("timeseries.csv")))
+            .collect()
+    };
+    let once = series(&thinned);
+    assert!(
+        once.iter()
+            .zip(series(&out))
+            .all(|(a, b)| a.len() < b.len())
+    );
+    let resumed = scratch.path("resumed-thinned");
+    copy_tree(&thinned, &resumed);
+    export_thinned(&resumed.display().to_string());
+    assert_eq!(series(&thinned), once, "the light copy was thinned again");
 }

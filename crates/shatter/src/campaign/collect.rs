@@ -138,6 +138,13 @@ fn export(
         }
         let from = layout.point(&point.dir);
         let to = dest.join("points").join(&point.dir);
+        // A point the copy already holds, unchanged (a campaign resumed from
+        // its light copy and exported back into it), keeps its files: copied
+        // again, a thinned time series would be thinned once more.
+        let summary = |dir: &std::path::Path| std::fs::read(dir.join("summary.json")).ok();
+        if summary(&to).is_some() && summary(&to) == summary(&from) {
+            continue;
+        }
         std::fs::create_dir_all(&to)?;
         for file in EXPORTED_FILES
             .iter()
