@@ -443,9 +443,20 @@ pub struct PlasticExponentRow {
     pub tau_ci_hi: f64,
     /// KS distance of the tail.
     pub ks: f64,
-    /// Why there is no fit (empty when there is one).
+    /// Largest mass of the tail over m_min: a power law needs room to show.
+    pub tail_span: f64,
+    /// Whether τ is determined: a fit whose bootstrap error is below |τ|
+    /// (docs/experiments.md, Statistics conventions) over a tail that spans
+    /// at least [`MIN_TAIL_SPAN`] (fragments of one or two particles alone,
+    /// of two particle sizes, fit any exponent).
+    pub determined: bool,
+    /// Why there is no fit or why it is not determined (empty otherwise).
     pub note: String,
 }
+
+/// The least span m_max/m_min of a fitted tail for τ to count as
+/// determined: one decade of mass.
+pub const MIN_TAIL_SPAN: f64 = 10.0;
 
 /// C2 tables.
 #[derive(Debug, Clone, PartialEq)]
@@ -488,6 +499,8 @@ pub fn plastic_masses(
             tau_ci_lo: f64::NAN,
             tau_ci_hi: f64::NAN,
             ks: f64::NAN,
+            tail_span: f64::NAN,
+            determined: false,
             note: String::new(),
         };
         if masses.is_empty() {
@@ -526,6 +539,18 @@ pub fn plastic_masses(
                 row.tau_ci_lo = fit.ci.0;
                 row.tau_ci_hi = fit.ci.1;
                 row.ks = fit.ks;
+                let top = masses.iter().copied().fold(0.0, f64::max);
+                row.tail_span = top / fit.x_min;
+                let error_ok = crate::plot::all_determined(&[(row.tau, row.tau_err)]);
+                row.determined = error_ok && row.tail_span >= MIN_TAIL_SPAN;
+                if !error_ok {
+                    row.note = "not determined: the bootstrap error exceeds tau".into();
+                } else if !row.determined {
+                    row.note = format!(
+                        "not determined: the tail spans a factor {:.2} of mass, less than a decade",
+                        row.tail_span
+                    );
+                }
             }
             Err(e) => row.note = e.to_string(),
         }
@@ -571,7 +596,11 @@ pub fn plot_plastic_masses(masses: &PlasticMasses, runs: &[PlasticRun]) -> Figur
             format!(
                 "{} (tau = {})",
                 point_label(&e.preset, e.radius, e.velocity, radii),
-                value_error(e.tau, e.tau_err)
+                if e.determined || !e.tau.is_finite() {
+                    value_error(e.tau, e.tau_err)
+                } else {
+                    format!("{:.2} ({})", e.tau, crate::plot::NOT_DETERMINED)
+                }
             ),
             bins.iter().map(|b| (b.centre, b.density)).collect(),
             bins.iter().map(|b| b.error).collect(),
@@ -582,11 +611,10 @@ pub fn plot_plastic_masses(masses: &PlasticMasses, runs: &[PlasticRun]) -> Figur
             let top = bins.last().map_or(e.m_min, |b| b.hi);
             let share = e.tail as f64 / e.fragments as f64;
             let law = |m: f64| share * (e.tau - 1.0) / e.m_min * (m / e.m_min).powf(-e.tau);
-            let determined = crate::plot::all_determined(&[(e.tau, e.tau_err)]);
             panel.series.push(Series::fit(
                 String::new(),
                 vec![(e.m_min, law(e.m_min)), (top, law(top))],
-                determined,
+                e.determined,
             ));
         }
     }
@@ -698,7 +726,8 @@ pub fn splash(runs: &[PlasticRun]) -> Result<Splash, AnalysisError> {
                 .filter(|f| lateral(f))
                 .map(|f| f.mass)
                 .sum::<f64>()
-                / total_mass,
+                / total_mass
+                + 0.0, // an empty sum is −0
         });
     }
     Ok(Splash { bins, rows })
@@ -838,5 +867,27 @@ mod tests {
         assert_eq!(e.fragments, 3000, "the residue is left out");
         assert!((e.tau - 1.8).abs() < 3.0 * e.tau_err.max(0.02), "{e:?}");
         assert!(e.tau_err > 0.0 && e.tau_err < 0.1, "{e:?}");
+        assert!(e.determined, "{e:?}");
+    }
+
+    /// Fragments of one or two particles of two sizes: a fit exists but
+    /// spans a factor of about two of mass, so τ is not determined.
+    #[test]
+    fn a_tail_of_single_particles_is_not_determined() {
+        let mut fragments = vec![PlasticFragment {
+            mass: 1.0,
+            splash_angle_deg: 90.0,
+        }];
+        for k in 0..400 {
+            fragments.push(PlasticFragment {
+                mass: [1.0e-7, 1.2e-7, 2.0e-7, 2.4e-7][k % 4],
+                splash_angle_deg: 90.0,
+            });
+        }
+        let runs = vec![run("bending", 50.0, 1, 0.0, fragments)];
+        let m = plastic_masses(&runs, 5.0, 30).unwrap();
+        let e = &m.exponents[0];
+        assert!(!e.determined, "{e:?}");
+        assert!(e.tail_span < MIN_TAIL_SPAN, "{e:?}");
     }
 }

@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use crate::error::AnalysisError;
 use crate::input::read_columns;
-use crate::scan::{Cluster, GreyImage, fill_ellipse, mass_from_area};
+use crate::scan::{Cluster, GreyImage, fill_ellipse_antialiased, mass_from_area};
 
 /// How a run is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -154,11 +154,13 @@ pub fn render_fragments(
         let f = p.fragment as usize;
         let (ox, oy) = origin[f];
         let b = &boxes[f];
-        // Pixel centres at integer + 0.5; the box corner at the origin pixel's corner.
+        // The box corner at the origin pixel's centre: every disc, edge
+        // included, lies in the box's pixels. Anti-aliased discs combine by
+        // max, so each pixel is the covered fraction of the union.
         let cx = ox as f64 + (p.x - b[0]) / s;
         let cy = oy as f64 + (p.y - b[1]) / s;
         let r = p.radius / s;
-        fill_ellipse(&mut image, (cx, cy), (r, r), 0.0, 1.0);
+        fill_ellipse_antialiased(&mut image, (cx, cy), (r, r), 0.0, 1.0);
     }
     placed.sort_by_key(|r| r.fragment);
     Ok((image, placed))
@@ -202,7 +204,7 @@ pub struct ScanComparisonRow {
     pub mass: f64,
     /// Clusters found in its box (1 when the picture is read right).
     pub clusters: usize,
-    /// Their projected area w (mm²).
+    /// Their projected area w, the coverage area (mm²).
     pub area_mm2: f64,
     /// The scanner's mass estimate w^(3/2) (mm³).
     pub scan_mass: f64,
@@ -254,7 +256,7 @@ pub fn compare(
                 && y < (r.y_px + r.height_px) as f64
         }) {
             rows[k].clusters += 1;
-            rows[k].area_mm2 += c.pixels as f64 * mm_per_pixel * mm_per_pixel;
+            rows[k].area_mm2 += c.area_px * mm_per_pixel * mm_per_pixel;
         }
     }
     for r in &mut rows {
@@ -303,7 +305,7 @@ mod tests {
 
     /// Three fragments (a lone particle, a pair, a row of three) drawn apart:
     /// the scanner finds exactly three clusters, each in its own box, with
-    /// the pixel area of the union of its discs.
+    /// the coverage area of the union of its discs.
     #[test]
     fn fragments_are_drawn_apart_and_found_one_by_one() {
         let r = 0.25e-3;
@@ -341,10 +343,10 @@ mod tests {
         assert_eq!(clusters.len(), 3);
         let (rows, summary) = compare(&rendered, &clusters, options.mm_per_pixel);
         assert_eq!(summary.matched, 3);
-        // The lone particle: a disc of radius 12.5 px, area π r² within 2 %.
+        // The lone particle: a disc of radius 12.5 px, area π r² within 0.5 %.
         let disc = std::f64::consts::PI * (0.25f64 / 0.02).powi(2) * 0.02 * 0.02;
         assert!(
-            (rows[2].area_mm2 / disc - 1.0).abs() < 0.02,
+            (rows[2].area_mm2 / disc - 1.0).abs() < 0.005,
             "{:?}",
             rows[2]
         );

@@ -22,7 +22,35 @@
 //! 4. **Measures** ([`measure`]). Pixel (i, j), column i and row j (y grows
 //!    downwards, as in the image), is the unit square centred at (i, j); s is
 //!    the scale in mm per pixel. For a cluster of N pixels:
-//!    - projected area w = N s² (mm²);
+//!    - projected area w = A s² (mm²), A the *coverage area* (px², default,
+//!      [`AreaMethod::Coverage`]) or the pixel count N ([`AreaMethod::Pixels`]).
+//!      The count is off by the pixels the edge cuts — the lattice error of
+//!      the Gauss circle problem: a disc of radius 12 px centred on a pixel
+//!      has 441 pixels for π r² = 452.4, 2.5 % less. The coverage area reads
+//!      the fraction of each edge pixel that the fragment covers from its grey
+//!      level, as the anti-aliased edge of a photograph or scan records it
+//!      ([`pixel_coverage`]): a pixel that sees a fraction φ of fragment and
+//!      1 − φ of background has Y = b + φ (f − b), so
+//!      φ = clamp((Y − b)/(f − b), 0, 1), and
+//!      A = N_int + Σ_edge φ + Σ_ring φ, with
+//!      - *interior* pixels, the N_int of the cluster whose 8 neighbours are all
+//!        in it, counted whole: their grey level is fragment plus noise, and
+//!        clamping that noise at 1 would bias A low;
+//!      - *edge* pixels, the cluster's other pixels;
+//!      - the *ring*, the pixels below T that are 8-neighbours of the
+//!        cluster: the rest of its edge, covered less than T. A ring pixel
+//!        next to k kept clusters gives each 1/k of its φ (for that
+//!        cluster's f): its grey level is the sum of both, and no area is
+//!        counted twice or lost;
+//!      - b, the *background level* of the picture: the median of its pixels
+//!        below T that are in no ring (robust to dust and to the fragments'
+//!        edges; if there are none, of all pixels below T; 0 in a picture
+//!        with none);
+//!      - f, the cluster's *foreground level*: the median of its interior
+//!        pixels, or its brightest pixel when it has no interior.
+//!
+//!      Y is taken as linear in the light; the one-pixel ring holds the whole
+//!      edge when T lies about half way between b and f.
 //!    - mass m = w^(3/2) ([`mass_from_area`]): fragments alike in shape have a
 //!      thickness ∝ √w, so the true mass is ρ c w^(3/2), with ρ c (density ×
 //!      shape factor) unknown and left out — m is in units of that factor
@@ -56,7 +84,8 @@
 //!    high). Both are errors naming the file.
 //!
 //! [`synthetic_fragments_image`] draws test pictures of separate discs and
-//! ellipses whose masses follow a known power law (`shatter scan --synthetic`).
+//! ellipses whose masses follow a known power law (`shatter scan --synthetic`),
+//! anti-aliased ([`fill_ellipse_antialiased`]) as a camera records an edge.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -392,6 +421,9 @@ pub fn shape_parameter(c: &SecondMoment) -> f64 {
 pub struct Cluster {
     /// Pixels N.
     pub pixels: u64,
+    /// Coverage area A = N_int + Σ_edge φ + Σ_ring φ (px²; module docs,
+    /// step 4).
+    pub area_px: f64,
     /// Mean of the pixel centres (x̄, ȳ) (px; x to the right, y down).
     pub centroid: (f64, f64),
     /// Second moments about the centroid (px²).
@@ -451,23 +483,31 @@ impl Sums {
     }
 }
 
+/// The clusters of a picture and the label of every pixel: k + 1 for a pixel
+/// of `clusters[k]`, 0 for one in none.
+struct Labelling {
+    clusters: Vec<Cluster>,
+    labels: Vec<u32>,
+}
+
 /// Every 8-connected cluster of pixels with Y > `threshold`, in the raster
 /// order of their first pixel (top to bottom, left to right), small ones
-/// included.
-fn all_clusters(image: &GreyImage, threshold: f64) -> Vec<Cluster> {
+/// included; their coverage areas not yet measured (0).
+fn all_clusters(image: &GreyImage, threshold: f64) -> Labelling {
     let (w, h) = (image.width, image.height);
     let foreground = |k: usize| f64::from(image.values[k]) > threshold;
-    let mut visited = vec![false; w * h];
+    let mut labels = vec![0u32; w * h];
     let mut stack = Vec::new();
     let mut clusters = Vec::new();
     for seed in 0..w * h {
-        if visited[seed] || !foreground(seed) {
+        if labels[seed] != 0 || !foreground(seed) {
             continue;
         }
+        let label = u32::try_from(clusters.len() + 1).expect("fewer than 2^32 clusters");
         let (sx, sy) = (seed % w, seed / w);
         let mut sums = Sums::default();
         let (mut x_range, mut y_range) = ((sx, sx), (sy, sy));
-        visited[seed] = true;
+        labels[seed] = label;
         stack.push(seed);
         while let Some(k) = stack.pop() {
             let (x, y) = (k % w, k / w);
@@ -477,8 +517,8 @@ fn all_clusters(image: &GreyImage, threshold: f64) -> Vec<Cluster> {
             for ny in y.saturating_sub(1)..=(y + 1).min(h - 1) {
                 for nx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
                     let j = ny * w + nx;
-                    if !visited[j] && foreground(j) {
-                        visited[j] = true;
+                    if labels[j] == 0 && foreground(j) {
+                        labels[j] = label;
                         stack.push(j);
                     }
                 }
@@ -487,23 +527,164 @@ fn all_clusters(image: &GreyImage, threshold: f64) -> Vec<Cluster> {
         let ((dx, dy), second_moment) = sums.moments();
         clusters.push(Cluster {
             pixels: sums.n as u64,
+            area_px: 0.0,
             centroid: (sx as f64 + dx, sy as f64 + dy),
             second_moment,
             x_range,
             y_range,
         });
     }
-    clusters
+    Labelling { clusters, labels }
+}
+
+impl Labelling {
+    /// Drops the clusters of fewer than `min_pixels` pixels (their pixels
+    /// get label 0) and numbers the others anew; returns how many it dropped.
+    fn keep_at_least(&mut self, min_pixels: u64) -> usize {
+        let mut renumber = vec![0u32; self.clusters.len() + 1];
+        let mut kept = 0u32;
+        for (k, c) in self.clusters.iter().enumerate() {
+            if c.pixels >= min_pixels {
+                kept += 1;
+                renumber[k + 1] = kept;
+            }
+        }
+        for label in &mut self.labels {
+            *label = renumber[*label as usize];
+        }
+        let before = self.clusters.len();
+        self.clusters.retain(|c| c.pixels >= min_pixels);
+        before - self.clusters.len()
+    }
+}
+
+/// The median of `values` (NaN for none); reorders them.
+fn median(values: &mut [f32]) -> f64 {
+    let n = values.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let (_, &mut upper, _) = values.select_nth_unstable_by(n / 2, f32::total_cmp);
+    if n % 2 == 1 {
+        return f64::from(upper);
+    }
+    let lower = values[..n / 2].iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    0.5 * (f64::from(lower) + f64::from(upper))
+}
+
+/// The fraction of a pixel's square that a fragment covers, from its
+/// luminance (module docs, step 4).
+///
+/// # Model
+/// φ = clamp((Y − b)/(f − b), 0, 1), b the background level and f > b the
+/// fragment's: a pixel that sees a fraction φ of fragment and 1 − φ of
+/// background has Y = b + φ (f − b) for a sensor linear in the light, or an
+/// anti-aliased drawing ([`fill_ellipse_antialiased`]).
+#[inline]
+pub fn pixel_coverage(luminance: f64, background: f64, foreground: f64) -> f64 {
+    ((luminance - background) / (foreground - background)).clamp(0.0, 1.0)
+}
+
+/// Measures the coverage area of every kept cluster of `labelling` (module
+/// docs, step 4) and returns the background level b of the picture.
+fn measure_coverage(image: &GreyImage, threshold: f64, labelling: &mut Labelling) -> f64 {
+    let (w, h) = (image.width, image.height);
+    let labels = &labelling.labels;
+    let n = labelling.clusters.len();
+    let mut background: Vec<f32> = Vec::new();
+    let mut interior: Vec<Vec<f32>> = vec![Vec::new(); n];
+    let mut brightest = vec![f32::NEG_INFINITY; n];
+    // pixels of a cluster not interior, and ring pixels with the distinct
+    // clusters they touch: their φ needs b and f, known at the end
+    let mut edge: Vec<(usize, u32)> = Vec::new();
+    let mut ring: Vec<(usize, [u32; 8], usize)> = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let k = y * w + x;
+            let label = labels[k];
+            let mut touched = [0u32; 8];
+            let mut n_touched = 0;
+            let mut all_alike = x > 0 && y > 0 && x + 1 < w && y + 1 < h;
+            for ny in y.saturating_sub(1)..=(y + 1).min(h - 1) {
+                for nx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
+                    let other = labels[ny * w + nx];
+                    if (nx, ny) == (x, y) {
+                        continue;
+                    }
+                    all_alike &= other == label;
+                    if other != 0 && !touched[..n_touched].contains(&other) {
+                        touched[n_touched] = other;
+                        n_touched += 1;
+                    }
+                }
+            }
+            let v = image.values[k];
+            if label != 0 {
+                let c = label as usize - 1;
+                brightest[c] = brightest[c].max(v);
+                if all_alike {
+                    interior[c].push(v);
+                } else {
+                    edge.push((k, label));
+                }
+            } else if n_touched > 0 {
+                ring.push((k, touched, n_touched));
+            } else if f64::from(v) <= threshold {
+                background.push(v);
+            }
+        }
+    }
+    if background.is_empty() {
+        background = ring.iter().map(|&(k, _, _)| image.values[k]).collect();
+    }
+    let b = if background.is_empty() {
+        0.0
+    } else {
+        median(&mut background)
+    };
+    let foreground: Vec<f64> = interior
+        .iter_mut()
+        .zip(&brightest)
+        .map(|(pixels, &top)| {
+            if pixels.is_empty() {
+                f64::from(top)
+            } else {
+                median(pixels)
+            }
+        })
+        .collect();
+    let mut area: Vec<f64> = interior.iter().map(|pixels| pixels.len() as f64).collect();
+    let phi = |k: usize, label: u32| {
+        pixel_coverage(
+            f64::from(image.values[k]),
+            b,
+            foreground[label as usize - 1],
+        )
+    };
+    for &(k, label) in &edge {
+        area[label as usize - 1] += phi(k, label);
+    }
+    for &(k, touched, n_touched) in &ring {
+        for &label in &touched[..n_touched] {
+            area[label as usize - 1] += phi(k, label) / n_touched as f64;
+        }
+    }
+    for (cluster, a) in labelling.clusters.iter_mut().zip(area) {
+        cluster.area_px = a;
+    }
+    b
 }
 
 /// The fragments of a picture: the 8-connected clusters of pixels with
 /// Y > `threshold` (a fraction of full scale) of at least `min_pixels`
-/// pixels, in the raster order of their first pixel (module docs, steps 2–3).
-/// Touching shapes, even at a corner, are one cluster.
+/// pixels, in the raster order of their first pixel, with their coverage
+/// areas (module docs, steps 2–4). Touching shapes, even at a corner, are one
+/// cluster.
 pub fn label_clusters(image: &GreyImage, threshold: f64, min_pixels: u64) -> Vec<Cluster> {
-    let mut clusters = all_clusters(image, threshold);
-    clusters.retain(|c| c.pixels >= min_pixels);
-    clusters
+    let mut labelling = all_clusters(image, threshold);
+    labelling.keep_at_least(min_pixels);
+    measure_coverage(image, threshold, &mut labelling);
+    labelling.clusters
 }
 
 /// The fraction of the pixels with Y > `threshold`.
@@ -528,12 +709,49 @@ pub fn mass_from_area(area_mm2: f64) -> f64 {
     area_mm2 * area_mm2.sqrt()
 }
 
+/// Which area a scan reports as w (module docs, step 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AreaMethod {
+    /// The coverage area A from the grey levels of the edge: sub-pixel.
+    #[default]
+    Coverage,
+    /// The pixel count N: off by the lattice error of the edge.
+    Pixels,
+}
+
+impl AreaMethod {
+    /// Its name in summary.json and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            AreaMethod::Coverage => "coverage",
+            AreaMethod::Pixels => "pixels",
+        }
+    }
+
+    /// What w is, in words (summary.json).
+    pub fn definition(self) -> &'static str {
+        match self {
+            AreaMethod::Coverage => {
+                "area_mm2 = area_px x mm_per_pixel^2, area_px = interior pixels + the covered \
+                 fractions clamp((Y - b)/(f - b), 0, 1) of the cluster's other pixels and of its \
+                 one-pixel ring below the threshold (shared equally by the clusters a ring pixel \
+                 touches); b = median of the background pixels, f = median of the cluster's \
+                 interior pixels"
+            }
+            AreaMethod::Pixels => "area_mm2 = pixels x mm_per_pixel^2",
+        }
+    }
+}
+
 /// What is measured of one fragment (module docs, step 4).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FragmentMeasure {
     /// Pixels N.
     pub pixels: u64,
-    /// Projected area w = N s² (mm²).
+    /// Coverage area A (px²), whichever area w is.
+    pub area_px: f64,
+    /// Projected area w = A s² or N s² (mm²).
     pub area_mm2: f64,
     /// m = w^(3/2) (mm³ × the unknown ρ c).
     pub mass: f64,
@@ -545,11 +763,16 @@ pub struct FragmentMeasure {
     pub shape: f64,
 }
 
-/// The measures of a cluster at `mm_per_pixel` (s).
-pub fn measure(cluster: &Cluster, mm_per_pixel: f64) -> FragmentMeasure {
-    let area_mm2 = cluster.pixels as f64 * mm_per_pixel * mm_per_pixel;
+/// The measures of a cluster at `mm_per_pixel` (s), its area w by `area`.
+pub fn measure(cluster: &Cluster, mm_per_pixel: f64, area: AreaMethod) -> FragmentMeasure {
+    let area_in_px = match area {
+        AreaMethod::Coverage => cluster.area_px,
+        AreaMethod::Pixels => cluster.pixels as f64,
+    };
+    let area_mm2 = area_in_px * mm_per_pixel * mm_per_pixel;
     FragmentMeasure {
         pixels: cluster.pixels,
+        area_px: cluster.area_px,
         area_mm2,
         mass: mass_from_area(area_mm2),
         centroid_x_px: cluster.centroid.0,
@@ -569,6 +792,8 @@ pub struct ScanOptions {
     pub mm_per_pixel: f64,
     /// Clusters with fewer pixels are noise (≥ 1).
     pub min_pixels: u64,
+    /// The area w: coverage (default) or pixel count.
+    pub area: AreaMethod,
     /// Logarithmic bins per decade of p(m).
     pub bins_per_decade: f64,
     /// The exponent fit (as the simulations').
@@ -578,13 +803,15 @@ pub struct ScanOptions {
 impl Default for ScanOptions {
     /// T = 0.5 (half way between black and white), 1 mm per pixel (areas in
     /// px²), clusters of 4 pixels and more (a 2 × 2 square: isolated hot
-    /// pixels and specks of dust are smaller), 5 bins per decade, and the
-    /// exponent settings of the simulations with a seed of its own.
+    /// pixels and specks of dust are smaller), the coverage area (sub-pixel),
+    /// 5 bins per decade, and the exponent settings of the simulations with a
+    /// seed of its own.
     fn default() -> Self {
         ScanOptions {
             threshold: 0.5,
             mm_per_pixel: 1.0,
             min_pixels: 4,
+            area: AreaMethod::Coverage,
             bins_per_decade: 5.0,
             exponent: ExponentOptions {
                 bootstrap: BootstrapOptions {
@@ -654,6 +881,8 @@ pub struct ScannedImage {
     pub dropped: usize,
     /// Fraction of the pixels above the threshold.
     pub foreground_fraction: f64,
+    /// The background level b of the coverage areas (module docs, step 4).
+    pub background: f64,
 }
 
 /// Labels a picture read from `path` and checks it (module docs, step 6):
@@ -672,11 +901,9 @@ pub fn scan_picture(
             fraction,
         });
     }
-    let mut clusters = all_clusters(image, options.threshold);
-    let before = clusters.len();
-    clusters.retain(|c| c.pixels >= options.min_pixels);
-    let dropped = before - clusters.len();
-    if clusters.is_empty() {
+    let mut labelling = all_clusters(image, options.threshold);
+    let dropped = labelling.keep_at_least(options.min_pixels);
+    if labelling.clusters.is_empty() {
         return Err(ScanError::NoFragments {
             path: path.to_path_buf(),
             threshold: options.threshold,
@@ -685,13 +912,15 @@ pub fn scan_picture(
             brightest: f64::from(image.brightest()),
         });
     }
+    let background = measure_coverage(image, options.threshold, &mut labelling);
     Ok(ScannedImage {
         path: path.to_path_buf(),
         width: image.width,
         height: image.height,
-        clusters,
+        clusters: labelling.clusters,
         dropped,
         foreground_fraction: fraction,
+        background,
     })
 }
 
@@ -711,7 +940,10 @@ pub struct FragmentRow {
     pub fragment: usize,
     /// Pixels N.
     pub pixels: u64,
-    /// Projected area w = N s² (mm²).
+    /// Coverage area A (px²), whichever area w is.
+    pub area_px: f64,
+    /// Projected area w = A s² (`--area coverage`) or N s² (`--area pixels`)
+    /// (mm²).
     pub area_mm2: f64,
     /// m = w^(3/2) (mm³ × the unknown density × shape factor).
     pub mass: f64,
@@ -876,11 +1108,12 @@ pub fn analyze_scans(
     for image in images {
         let name = image.path.display().to_string();
         for (k, cluster) in image.clusters.iter().enumerate() {
-            let m = measure(cluster, options.mm_per_pixel);
+            let m = measure(cluster, options.mm_per_pixel, options.area);
             fragments.push(FragmentRow {
                 image: name.clone(),
                 fragment: k + 1,
                 pixels: m.pixels,
+                area_px: m.area_px,
                 area_mm2: m.area_mm2,
                 mass: m.mass,
                 centroid_x_px: m.centroid_x_px,
@@ -1064,6 +1297,83 @@ pub fn fill_ellipse(
     covered
 }
 
+/// Sub-samples per side of a pixel that [`fill_ellipse_antialiased`] tests
+/// on the edge: 16 × 16, so that a disc's drawn area is π r² to well within
+/// 0.1 % from r = 10 px (the Gauss lattice error on a 16 times finer grid).
+pub const ANTIALIAS_SUBSAMPLES: usize = 16;
+
+/// Draws the ellipse of [`fill_ellipse`] anti-aliased: every pixel becomes
+/// the larger of its value and φ × `value`, φ the fraction of its unit square
+/// inside the ellipse; returns Σ φ over the picture's pixels, the area drawn
+/// (px², π a b for an ellipse wholly inside the picture).
+///
+/// On a black picture, shapes drawn one after another make their union (max,
+/// not sum, where they overlap), each pixel at φ × `value`; on a background
+/// b, draw on black with `value` 1 and set Y = b + φ (f − b).
+///
+/// # Model
+/// A pixel is wholly inside when its four corners are (the ellipse is
+/// convex), wholly outside when its centre has q = (u/a)² + (v/b)² >
+/// (1 + (√2/2)/min(a, b))² (the ellipse scaled so that it holds every point
+/// within √2/2, the half-diagonal, of itself); otherwise φ is the fraction of
+/// the [`ANTIALIAS_SUBSAMPLES`]² sub-pixel centres with q ≤ 1.
+pub fn fill_ellipse_antialiased(
+    image: &mut GreyImage,
+    centre: (f64, f64),
+    semi_axes: (f64, f64),
+    angle: f64,
+    value: f32,
+) -> f64 {
+    let (a, b) = semi_axes;
+    if image.width == 0 || image.height == 0 || !(a > 0.0 && b > 0.0) {
+        return 0.0;
+    }
+    let (sin, cos) = angle.sin_cos();
+    let q = |x: f64, y: f64| {
+        let (dx, dy) = (x - centre.0, y - centre.1);
+        let u = dx * cos + dy * sin;
+        let v = -dx * sin + dy * cos;
+        (u / a).powi(2) + (v / b).powi(2)
+    };
+    let outside = (1.0 + std::f64::consts::FRAC_1_SQRT_2 / a.min(b)).powi(2);
+    let n = ANTIALIAS_SUBSAMPLES;
+    let step = 1.0 / n as f64;
+    let reach = a.max(b) + 1.0;
+    let lo = |c: f64| (c - reach).floor().max(0.0) as usize;
+    let hi = |c: f64, size: usize| ((c + reach).ceil().max(0.0) as usize).min(size - 1);
+    let mut drawn = 0.0;
+    for y in lo(centre.1)..=hi(centre.1, image.height) {
+        for x in lo(centre.0)..=hi(centre.0, image.width) {
+            let (px, py) = (x as f64, y as f64);
+            if q(px, py) > outside {
+                continue;
+            }
+            let corners = [(-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5), (0.5, 0.5)];
+            let phi = if corners.iter().all(|&(dx, dy)| q(px + dx, py + dy) <= 1.0) {
+                1.0
+            } else {
+                let mut inside = 0usize;
+                for j in 0..n {
+                    let sy = py - 0.5 + (j as f64 + 0.5) * step;
+                    for i in 0..n {
+                        let sx = px - 0.5 + (i as f64 + 0.5) * step;
+                        inside += usize::from(q(sx, sy) <= 1.0);
+                    }
+                }
+                inside as f64 / (n * n) as f64
+            };
+            if phi > 0.0 {
+                drawn += phi;
+                let level = (phi * f64::from(value)) as f32;
+                if level > image.get(x, y) {
+                    image.set(x, y, level);
+                }
+            }
+        }
+    }
+    drawn
+}
+
 /// Settings of [`synthetic_fragments_image`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SyntheticOptions {
@@ -1135,8 +1445,9 @@ pub struct SyntheticFragment {
     pub angle_deg: f64,
     /// The area drawn from the distribution, π a b (px²).
     pub area_px: f64,
-    /// Pixels covered (centres inside the ellipse): the area a scan measures.
-    pub pixels: u64,
+    /// The area drawn, Σ φ over its pixels ([`fill_ellipse_antialiased`]):
+    /// what a coverage scan measures, up to the noise.
+    pub covered_px: f64,
     /// The mass drawn from p(m), area_px^(3/2).
     pub mass: f64,
     /// a/b, the shape parameter of the exact ellipse.
@@ -1166,9 +1477,10 @@ const PLACEMENT_TRIES: usize = 500;
 /// r = a/b is uniform in [1, max_aspect], the orientation uniform, a = √(w r/π),
 /// b = √(w/(π r)). Shapes are placed largest first at uniform random centres
 /// whose circles of radius a keep `gap` from each other and from the edge
-/// (rejection, 500 tries each), drawn by pixel-centre inclusion
-/// ([`fill_ellipse`]), and uniform noise of half-width `noise` is added to
-/// every pixel (clamped to [0, 1]). Large shapes left out bias the placed
+/// (rejection, 500 tries each) and drawn anti-aliased
+/// ([`fill_ellipse_antialiased`]): a pixel covered by a fraction φ is
+/// background + φ (foreground − background). Then uniform noise of
+/// half-width `noise` is added to every pixel (clamped to [0, 1]). Large shapes left out bias the placed
 /// masses: keep `not_placed` 0 (a larger picture or fewer fragments).
 /// Random streams: [`replica_stream`]`(seed, 0)` masses, `1` shapes and
 /// places, `2` noise.
@@ -1219,7 +1531,7 @@ pub fn synthetic_fragments_image(options: &SyntheticOptions) -> Result<Synthetic
         .map(|_| sample_continuous(o.mass_exponent, m_min, Some(m_max), &mut masses_rng))
         .collect();
     masses.sort_by(|a, b| b.total_cmp(a));
-    let mut image = GreyImage::filled(o.width, o.height, o.background);
+    let mut coverage = GreyImage::filled(o.width, o.height, 0.0);
     let mut fragments: Vec<SyntheticFragment> = Vec::new();
     let mut not_placed = 0;
     for mass in masses {
@@ -1250,7 +1562,7 @@ pub fn synthetic_fragments_image(options: &SyntheticOptions) -> Result<Synthetic
             not_placed += 1;
             continue;
         };
-        let pixels = fill_ellipse(&mut image, (x, y), (a, b), angle, o.foreground);
+        let covered_px = fill_ellipse_antialiased(&mut coverage, (x, y), (a, b), angle, 1.0);
         fragments.push(SyntheticFragment {
             fragment: fragments.len() + 1,
             centre_x_px: x,
@@ -1259,14 +1571,16 @@ pub fn synthetic_fragments_image(options: &SyntheticOptions) -> Result<Synthetic
             semi_minor_px: b,
             angle_deg: angle.to_degrees(),
             area_px: area,
-            pixels,
+            covered_px,
             mass,
             axis_ratio: ratio,
         });
     }
+    let mut image = coverage;
     for v in &mut image.values {
+        let level = o.background + *v * (o.foreground - o.background);
         let jitter = o.noise * (2.0 * uniform_open0(&mut noise_rng) as f32 - 1.0);
-        *v = (*v + jitter).clamp(0.0, 1.0);
+        *v = (level + jitter).clamp(0.0, 1.0);
     }
     Ok(SyntheticImage {
         image,
@@ -1312,6 +1626,7 @@ mod tests {
     fn mass_is_the_area_to_the_three_halves_in_mm() {
         let cluster = Cluster {
             pixels: 400,
+            area_px: 441.0,
             centroid: (1.0, 2.0),
             second_moment: SecondMoment {
                 xx: 1.0,
@@ -1321,10 +1636,78 @@ mod tests {
             x_range: (0, 1),
             y_range: (0, 1),
         };
-        let m = measure(&cluster, 0.5);
+        let m = measure(&cluster, 0.5, AreaMethod::Pixels);
+        assert_eq!((m.pixels, m.area_px), (400, 441.0));
         assert_eq!(m.area_mm2, 100.0);
         assert_eq!(m.mass, 1000.0);
         assert_eq!(m.shape, 1.0);
+        let m = measure(&cluster, 0.5, AreaMethod::Coverage);
+        assert_eq!(m.area_mm2, 110.25);
+        assert_eq!(m.mass, 110.25 * 10.5);
+    }
+
+    #[test]
+    fn coverage_counts_the_interior_whole_and_the_edge_and_ring_by_their_grey() {
+        // A 6 × 6 block at f = 0.9 on b = 0.1, a column beside it a quarter
+        // covered (Y = 0.3) and one pixel of its upper edge half covered
+        // (Y = 0.5, below T = 0.6, so in the ring): A = 36 + 6/4 + 1/2.
+        let mut image = GreyImage::filled(20, 14, 0.1);
+        for y in 4..10 {
+            for x in 4..10 {
+                image.set(x, y, 0.9);
+            }
+            image.set(10, y, 0.3);
+        }
+        image.set(6, 3, 0.5);
+        // a bright speck far away: not background, dropped as noise
+        image.set(17, 11, 1.0);
+        let clusters = label_clusters(&image, 0.6, 4);
+        assert_eq!(clusters.len(), 1);
+        assert_eq!(clusters[0].pixels, 36);
+        assert!((clusters[0].area_px - 38.0).abs() < 1e-6, "{:?}", clusters[0]);
+        // the edge pixels themselves carry their grey too: dim one of them
+        image.set(4, 4, 0.7);
+        let dimmed = label_clusters(&image, 0.6, 4)[0].area_px;
+        assert!((dimmed - (38.0 - 0.25)).abs() < 1e-6, "{dimmed}");
+    }
+
+    #[test]
+    fn a_ring_pixel_between_two_clusters_is_shared_equally() {
+        // Two 4 × 4 blocks (f = 1 via their interiors) one column apart; the
+        // column between them at Y = 0.4 (φ = 0.4, b = 0) is shared: 0.2 each.
+        let mut image = GreyImage::filled(16, 10, 0.0);
+        for y in 3..7 {
+            for x in (3..7).chain(8..12) {
+                image.set(x, y, 1.0);
+            }
+            image.set(7, y, 0.4);
+        }
+        let clusters = label_clusters(&image, 0.5, 4);
+        assert_eq!(clusters.len(), 2);
+        let total: f64 = clusters.iter().map(|c| c.area_px).sum();
+        assert!((total - (32.0 + 4.0 * 0.4)).abs() < 1e-6, "{total}");
+        for c in &clusters {
+            assert!((c.area_px - (16.0 + 4.0 * 0.2)).abs() < 1e-6, "{c:?}");
+        }
+    }
+
+    #[test]
+    fn an_antialiased_disc_has_the_area_pi_r_squared_and_union_by_max() {
+        for (centre, r) in [((20.0, 20.0), 10.0), ((20.37, 19.81), 12.0), ((21.5, 20.5), 3.3)] {
+            let mut image = GreyImage::filled(44, 44, 0.0);
+            let drawn = fill_ellipse_antialiased(&mut image, centre, (r, r), 0.0, 1.0);
+            let sum: f64 = image.values.iter().map(|&v| f64::from(v)).sum();
+            assert!((drawn / (PI * r * r) - 1.0).abs() < 1e-3, "r = {r}: {drawn}");
+            assert!((sum - drawn).abs() < 1e-4, "{sum} {drawn}");
+            assert!(image.values.iter().all(|&v| (0.0..=1.0).contains(&v)));
+            let again = image.clone();
+            fill_ellipse_antialiased(&mut image, centre, (r, r), 0.0, 1.0);
+            assert_eq!(image, again, "drawing a disc twice changes nothing");
+        }
+        // a tilted ellipse: π a b
+        let mut image = GreyImage::filled(80, 60, 0.0);
+        let drawn = fill_ellipse_antialiased(&mut image, (40.2, 30.7), (25.0, 9.0), 0.6, 1.0);
+        assert!((drawn / (PI * 25.0 * 9.0) - 1.0).abs() < 1e-3, "{drawn}");
     }
 
     #[test]

@@ -839,8 +839,13 @@ fn plastic(args: &AnalyzeArgs) -> Result<(), Failure> {
         for e in &masses.exponents {
             let fit = if e.tau.is_finite() {
                 format!(
-                    "tau = {} (95 % [{:.3}, {:.3}]), tail {} from m_min = {:.3e} kg",
-                    fit_pm(e.tau, e.tau_err),
+                    "tau = {}{} (95 % [{:.3}, {:.3}]), tail {} from m_min = {:.3e} kg",
+                    pm(e.tau, e.tau_err),
+                    if e.determined {
+                        String::new()
+                    } else {
+                        format!(" ({})", e.note)
+                    },
                     e.tau_ci_lo,
                     e.tau_ci_hi,
                     e.tail,

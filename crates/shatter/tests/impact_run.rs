@@ -312,6 +312,51 @@ fn healing_runs_are_identical_for_one_and_two_threads() {
     assert_eq!(last("healed_beams"), healed as f64);
     assert_eq!(last("beams"), beams as f64);
     assert_eq!(last("damage_initial"), d0);
+
+    // Part C reads such runs: one row per (preset, v0), the splash angles of
+    // fragments.csv binned.
+    let an = scratch.path("plastic");
+    let output = shatter(
+        &scratch.0,
+        &[
+            "analyze",
+            "plastic",
+            &one.display().to_string(),
+            &two.display().to_string(),
+            "--powerlaw-replicas",
+            "20",
+            "--out",
+            &an.display().to_string(),
+        ],
+    );
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let order = Table::read(&an.join("c1_order_parameter.csv"));
+    assert_eq!(order.rows.len(), 1);
+    assert_eq!(order.column("runs"), [2.0]);
+    let splash = Table::read(&an.join("c3_splash_angle.csv"));
+    assert_eq!(splash.rows.len(), 18);
+    let fragments = Table::read(&one.join("fragments.csv"));
+    let moving = fragments
+        .column("splash_angle_deg")
+        .iter()
+        .filter(|a| a.is_finite())
+        .count();
+    assert_eq!(
+        splash.column("count").iter().sum::<f64>(),
+        2.0 * moving as f64
+    );
+    for stem in [
+        "c1_order_parameter",
+        "c2_mass_distribution",
+        "c3_splash_angle",
+    ] {
+        assert!(an.join(format!("{stem}.png")).is_file(), "{stem}.png");
+    }
 }
 
 /// A preset sets its values in the resolved config; an explicit key wins.
