@@ -156,7 +156,8 @@ pub fn render_fragments(
         let b = &boxes[f];
         // The box corner at the origin pixel's centre: every disc, edge
         // included, lies in the box's pixels. Anti-aliased discs combine by
-        // max, so each pixel is the covered fraction of the union.
+        // max, not sum, so the picture is their union (a pixel that two rims
+        // cross gets the larger fraction, a little under the union's).
         let cx = ox as f64 + (p.x - b[0]) / s;
         let cy = oy as f64 + (p.y - b[1]) / s;
         let r = p.radius / s;

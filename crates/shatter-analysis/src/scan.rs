@@ -40,7 +40,7 @@
 //!      - the *ring*, the pixels below T that are 8-neighbours of the
 //!        cluster: the rest of its edge, covered less than T. A ring pixel
 //!        next to k kept clusters gives each 1/k of its φ (for that
-//!        cluster's f): its grey level is the sum of both, and no area is
+//!        cluster's f): its grey level adds up their parts, and no area is
 //!        counted twice or lost;
 //!      - b, the *background level* of the picture: the median of its pixels
 //!        below T that are in no ring (robust to dust and to the fragments'
@@ -50,7 +50,9 @@
 //!        pixels, or its brightest pixel when it has no interior.
 //!
 //!      Y is taken as linear in the light; the one-pixel ring holds the whole
-//!      edge when T lies about half way between b and f.
+//!      edge when T lies about half way between b and f. Fragments clipped
+//!      at full scale read their edges too bright (f is the clipped level):
+//!      with noise of 0.1 of full scale, areas ~0.75 % large at r = 10 px.
 //!    - mass m = w^(3/2) ([`mass_from_area`]): fragments alike in shape have a
 //!      thickness ∝ √w, so the true mass is ρ c w^(3/2), with ρ c (density ×
 //!      shape factor) unknown and left out — m is in units of that factor
@@ -568,7 +570,10 @@ fn median(values: &mut [f32]) -> f64 {
     if n % 2 == 1 {
         return f64::from(upper);
     }
-    let lower = values[..n / 2].iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let lower = values[..n / 2]
+        .iter()
+        .copied()
+        .fold(f32::NEG_INFINITY, f32::max);
     0.5 * (f64::from(lower) + f64::from(upper))
 }
 
@@ -1480,8 +1485,9 @@ const PLACEMENT_TRIES: usize = 500;
 /// (rejection, 500 tries each) and drawn anti-aliased
 /// ([`fill_ellipse_antialiased`]): a pixel covered by a fraction φ is
 /// background + φ (foreground − background). Then uniform noise of
-/// half-width `noise` is added to every pixel (clamped to [0, 1]). Large shapes left out bias the placed
-/// masses: keep `not_placed` 0 (a larger picture or fewer fragments).
+/// half-width `noise` is added to every pixel (clamped to [0, 1]). Large
+/// shapes left out bias the placed masses: keep `not_placed` 0 (a larger
+/// picture or fewer fragments).
 /// Random streams: [`replica_stream`]`(seed, 0)` masses, `1` shapes and
 /// places, `2` noise.
 pub fn synthetic_fragments_image(options: &SyntheticOptions) -> Result<SyntheticImage, ScanError> {
@@ -1664,7 +1670,11 @@ mod tests {
         let clusters = label_clusters(&image, 0.6, 4);
         assert_eq!(clusters.len(), 1);
         assert_eq!(clusters[0].pixels, 36);
-        assert!((clusters[0].area_px - 38.0).abs() < 1e-6, "{:?}", clusters[0]);
+        assert!(
+            (clusters[0].area_px - 38.0).abs() < 1e-6,
+            "{:?}",
+            clusters[0]
+        );
         // the edge pixels themselves carry their grey too: dim one of them
         image.set(4, 4, 0.7);
         let dimmed = label_clusters(&image, 0.6, 4)[0].area_px;
@@ -1693,11 +1703,18 @@ mod tests {
 
     #[test]
     fn an_antialiased_disc_has_the_area_pi_r_squared_and_union_by_max() {
-        for (centre, r) in [((20.0, 20.0), 10.0), ((20.37, 19.81), 12.0), ((21.5, 20.5), 3.3)] {
+        for (centre, r) in [
+            ((20.0, 20.0), 10.0),
+            ((20.37, 19.81), 12.0),
+            ((21.5, 20.5), 3.3),
+        ] {
             let mut image = GreyImage::filled(44, 44, 0.0);
             let drawn = fill_ellipse_antialiased(&mut image, centre, (r, r), 0.0, 1.0);
             let sum: f64 = image.values.iter().map(|&v| f64::from(v)).sum();
-            assert!((drawn / (PI * r * r) - 1.0).abs() < 1e-3, "r = {r}: {drawn}");
+            assert!(
+                (drawn / (PI * r * r) - 1.0).abs() < 1e-3,
+                "r = {r}: {drawn}"
+            );
             assert!((sum - drawn).abs() < 1e-4, "{sum} {drawn}");
             assert!(image.values.iter().all(|&v| (0.0..=1.0).contains(&v)));
             let again = image.clone();

@@ -18,8 +18,8 @@ use shatter_analysis::plot::NOT_DETERMINED;
 use shatter_analysis::scan::{
     AreaMethod, BitDepth, Cluster, GreyImage, ScanError, ScanOptions, SyntheticOptions,
     analyze_scans, fill_ellipse, fill_ellipse_antialiased, label_clusters, load_grey_image,
-    mass_exponent, measure, plot_scan, save_grey_image, scan_image, scan_picture,
-    shape_parameter, synthetic_fragments_image,
+    mass_exponent, measure, plot_scan, save_grey_image, scan_image, scan_picture, shape_parameter,
+    synthetic_fragments_image,
 };
 use shatter_stats::rng::{replica_stream, uniform_open0};
 
@@ -59,34 +59,41 @@ enum Exposure {
     /// Y = B + φ (F − B) + u, u uniform in ±NOISE: fragment and background
     /// both noisy, nothing clipped.
     Noisy,
-    /// Y = min(φ + u, 1), u uniform in [0, 0.1]: a black background with
-    /// noise, white fragments clipped at full scale.
-    Saturated,
+    /// Y = φ + (1 − φ) u, u uniform in [0, 0.1]: white fragments on a black
+    /// background whose noise is seen by the uncovered part of a pixel.
+    BackgroundNoise,
+    /// Y = min(φ + u, 1): the noise on every pixel, the fragments clipped at
+    /// full scale (which biases the edge up).
+    Clipped,
 }
 
-/// A picture of ellipses (centre, semi-axes, angle in degrees) drawn
-/// anti-aliased; returns it and the area drawn of each.
+/// An ellipse: centre (px), semi-axes (px), angle of the first axis (degrees).
+type Ellipse = ((f64, f64), (f64, f64), f64);
+
+/// A picture of ellipses drawn anti-aliased.
 fn antialiased(
     width: usize,
     height: usize,
-    shapes: &[((f64, f64), (f64, f64), f64)],
+    shapes: &[Ellipse],
     exposure: Exposure,
     seed: u64,
-) -> (GreyImage, Vec<f64>) {
+) -> GreyImage {
     let mut image = GreyImage::filled(width, height, 0.0);
-    let drawn = shapes
-        .iter()
-        .map(|&(c, axes, angle)| fill_ellipse_antialiased(&mut image, c, axes, angle.to_radians(), 1.0))
-        .collect();
+    for &(c, axes, angle) in shapes {
+        fill_ellipse_antialiased(&mut image, c, axes, angle.to_radians(), 1.0);
+    }
     let mut rng = replica_stream(seed, 2);
     for v in &mut image.values {
         let u = uniform_open0(&mut rng) as f32;
         *v = match exposure {
-            Exposure::Noisy => BACKGROUND + *v * (FOREGROUND - BACKGROUND) + NOISE * (2.0 * u - 1.0),
-            Exposure::Saturated => (*v + 0.1 * u).min(1.0),
+            Exposure::Noisy => {
+                BACKGROUND + *v * (FOREGROUND - BACKGROUND) + NOISE * (2.0 * u - 1.0)
+            }
+            Exposure::BackgroundNoise => *v + (1.0 - *v) * 0.1 * u,
+            Exposure::Clipped => (*v + 0.1 * u).min(1.0),
         };
     }
-    (image, drawn)
+    image
 }
 
 #[test]
@@ -158,34 +165,59 @@ fn touching_shapes_merge_into_one_cluster() {
     assert_eq!(clusters[0].pixels, 18);
 }
 
+/// The relative errors of the coverage areas of 20 anti-aliased discs of
+/// radius `r` at random sub-pixel centres, each alone in a picture.
+fn disc_area_errors(r: f64, exposure: Exposure) -> Vec<f64> {
+    let mut rng = replica_stream(13, r as u64);
+    let size = (2.0 * r) as usize + 24;
+    (0..20)
+        .map(|k| {
+            let centre = (
+                size as f64 / 2.0 + uniform_open0(&mut rng),
+                size as f64 / 2.0 + uniform_open0(&mut rng),
+            );
+            let seed = 1000 * r as u64 + k;
+            let image = antialiased(size, size, &[(centre, (r, r), 0.0)], exposure, seed);
+            let scanned =
+                scan_picture(Path::new("disc.png"), &image, &ScanOptions::default()).unwrap();
+            assert_eq!(scanned.clusters.len(), 1, "r = {r}, centre {centre:?}");
+            scanned.clusters[0].area_px / (PI * r * r) - 1.0
+        })
+        .collect()
+}
+
+/// The largest |error| and the mean error.
+fn worst_and_mean(errors: &[f64]) -> (f64, f64) {
+    let worst = errors.iter().fold(0.0, |w: f64, e| w.max(e.abs()));
+    (worst, errors.iter().sum::<f64>() / errors.len() as f64)
+}
+
 #[test]
 fn every_antialiased_disc_has_its_coverage_area_within_one_percent() {
-    // 20 random sub-pixel centres for each radius, in two exposures; the
-    // worst error of each radius is printed (`--nocapture`).
-    let mut rng = replica_stream(13, 0);
-    for exposure in [Exposure::Noisy, Exposure::Saturated] {
+    // The worst and mean errors of each radius are printed (`--nocapture`).
+    for exposure in [Exposure::Noisy, Exposure::BackgroundNoise] {
         for r in [10.0, 12.0, 15.0, 20.0, 30.0] {
-            let size = (2.0 * r) as usize + 24;
-            let mut worst: f64 = 0.0;
-            for k in 0..20 {
-                let centre = (
-                    size as f64 / 2.0 + uniform_open0(&mut rng),
-                    size as f64 / 2.0 + uniform_open0(&mut rng),
-                );
-                let seed = 1000 * r as u64 + k;
-                let (image, _) = antialiased(size, size, &[(centre, (r, r), 0.0)], exposure, seed);
-                let scanned =
-                    scan_picture(Path::new("disc.png"), &image, &ScanOptions::default()).unwrap();
-                assert_eq!(scanned.clusters.len(), 1);
-                let error = scanned.clusters[0].area_px / (PI * r * r) - 1.0;
-                assert!(
-                    error.abs() < 0.01,
-                    "{exposure:?} r = {r}, centre {centre:?}: {error:+.4}"
-                );
-                worst = worst.max(error.abs());
-            }
-            eprintln!("{exposure:?} r = {r}: worst coverage-area error {worst:.5}");
+            let errors = disc_area_errors(r, exposure);
+            let (worst, mean) = worst_and_mean(&errors);
+            eprintln!(
+                "{exposure:?} r = {r}: worst coverage-area error {worst:.4}, mean {mean:+.4}"
+            );
+            assert!(worst < 0.01, "{exposure:?} r = {r}: {errors:+.4?}");
         }
+    }
+}
+
+#[test]
+fn clipped_fragments_read_their_edges_too_bright() {
+    // Fragments clipped at full scale hide the noise of their interior: f is
+    // 1, not 1 + the mean noise, and every edge pixel reads too bright. With
+    // noise of 0.1 of full scale the areas come out ~0.75 % large at r = 10 px
+    // (the docs' caution), less for larger discs.
+    for r in [10.0, 30.0] {
+        let errors = disc_area_errors(r, Exposure::Clipped);
+        let (worst, mean) = worst_and_mean(&errors);
+        eprintln!("Clipped r = {r}: worst coverage-area error {worst:.4}, mean {mean:+.4}");
+        assert!(mean > 0.0 && worst < 0.015, "r = {r}: {errors:+.4?}");
     }
 }
 
@@ -250,7 +282,7 @@ fn shape_parameter_is_the_axis_ratio_of_an_ellipse() {
     ] {
         let mut image = dark(140, 140, 8);
         draw(&mut image, (70.3, 69.8), axes, angle);
-        let (smooth, _) = antialiased(140, 140, &[((70.3, 69.8), axes, angle)], Exposure::Noisy, 8);
+        let smooth = antialiased(140, 140, &[((70.3, 69.8), axes, angle)], Exposure::Noisy, 8);
         for (drawing, picture) in [("centre inclusion", &image), ("anti-aliased", &smooth)] {
             let clusters = label_clusters(picture, 0.5, 4);
             assert_eq!(clusters.len(), 1);
@@ -327,7 +359,7 @@ fn eight_bit_png_and_sixteen_bit_rgb_tiff_give_the_same_clusters() {
     let o = SyntheticOptions::default();
     let contrast = f64::from(o.foreground - o.background - 2.0 * o.noise);
     assert!((a.background - b.background).abs() <= q + 1e-6);
-    let mut largest: f64 = 0.0;
+    let (mut largest, mut largest_px): (f64, f64) = (0.0, 0.0);
     for (x, y) in a.clusters.iter().zip(&b.clusters) {
         let difference = (x.area_px - y.area_px).abs();
         let (width, height) = (x.x_range.1 - x.x_range.0 + 1, x.y_range.1 - x.y_range.0 + 1);
@@ -339,8 +371,9 @@ fn eight_bit_png_and_sixteen_bit_rgb_tiff_give_the_same_clusters() {
             y.area_px
         );
         largest = largest.max(difference / bound);
+        largest_px = largest_px.max(difference);
     }
-    eprintln!("8 vs 16 bit: largest |dA| / bound = {largest:.3}");
+    eprintln!("8 vs 16 bit: largest |dA| {largest_px:.4} px^2, largest |dA| / bound {largest:.3}");
 }
 
 #[test]
@@ -433,7 +466,10 @@ fn synthetic_picture_is_recovered_and_its_exponent_fitted() {
     let options = ScanOptions::default();
     let scanned = scan_image(&path, &options).unwrap();
 
-    // every fragment found whole, at its centre, with its area
+    // every fragment found whole, at its centre, with its area: within 1 %
+    // from 314 px^2 (a disc of r = 10 px), and for the smallest (20 px^2,
+    // no interior to speak of, the noise of +-0.05 on every edge pixel)
+    // within 0.3 sqrt(A) px^2, 7 % at 20 px^2
     assert_eq!(scanned.clusters.len(), drawn.fragments.len());
     let mut worst_small: f64 = 0.0;
     let mut worst_large: f64 = 0.0;
@@ -443,13 +479,23 @@ fn synthetic_picture_is_recovered_and_its_exponent_fitted() {
             .iter()
             .find(|c| (c.centroid.0 - f.centre_x_px).hypot(c.centroid.1 - f.centre_y_px) < 0.5)
             .unwrap_or_else(|| panic!("fragment {}: no cluster at its centre", f.fragment));
-        let error = c.area_px / f.covered_px - 1.0;
-        if f.covered_px >= PI * 100.0 {
-            worst_large = worst_large.max(error.abs());
+        let (error, area) = (c.area_px - f.covered_px, f.covered_px);
+        if area >= PI * 100.0 {
+            assert!(
+                error.abs() < 0.01 * area,
+                "fragment {}: {error:+} px^2 of {area}",
+                f.fragment
+            );
+            worst_large = worst_large.max(error.abs() / area);
         } else {
-            worst_small = worst_small.max(error.abs());
+            assert!(
+                error.abs() < 0.3 * area.sqrt(),
+                "fragment {}: {error:+} px^2 of {area}",
+                f.fragment
+            );
+            worst_small = worst_small.max(error.abs() / area);
         }
-        if f.covered_px < 400.0 {
+        if area < 400.0 {
             continue;
         }
         let shape = shape_parameter(&c.second_moment);
@@ -461,22 +507,27 @@ fn synthetic_picture_is_recovered_and_its_exponent_fitted() {
         );
     }
 
-    eprintln!(
-        "synthetic: worst coverage-area error {worst_large:.5} from 314 px^2, {worst_small:.5} below"
-    );
+    eprintln!("synthetic: worst area error {worst_large:.4} from 314 px^2, {worst_small:.4} below");
 
     let analysis = analyze_scans(std::slice::from_ref(&scanned), &options).unwrap();
     assert_eq!(analysis.fragments.len(), drawn.fragments.len());
     let e = &analysis.exponent;
     assert!(e.determined, "{e:?}");
-    // the scan loses nothing: the fit is that of the true drawn areas
+    // the scan loses next to nothing: the fit is that of the true drawn
+    // areas to a tenth of its error
     let true_masses: Vec<f64> = drawn
         .fragments
         .iter()
         .map(|f| f.covered_px.powf(1.5))
         .collect();
     let direct = mass_exponent(&true_masses, &options.exponent).unwrap();
-    eprintln!("synthetic: tau {} scanned, {} of the drawn areas, error {}", e.tau, direct.alpha, e.tau_err);
+    assert!(
+        (e.tau - direct.alpha).abs() < 0.1 * e.tau_err,
+        "tau = {} scanned, {} of the drawn areas, error {}",
+        e.tau,
+        direct.alpha,
+        e.tau_err
+    );
     assert!(e.ci_low < e.tau && e.tau < e.ci_high);
     // and it finds the generator's exponent (a seeded draw; 3 standard errors)
     let sigma = e.bootstrap_std.max(e.tau_err);

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use serde_json::json;
 use shatter_analysis::scan::{
-    BitDepth, MIN_FRAGMENTS_FOR_FIT, ScanAnalysis, ScanError, ScanOptions, ScannedImage,
-    SyntheticOptions, analyze_scans, plot_scan, save_grey_image, scan_image,
+    AreaMethod, BitDepth, MIN_FRAGMENTS_FOR_FIT, ScanAnalysis, ScanError, ScanOptions,
+    ScannedImage, SyntheticOptions, analyze_scans, plot_scan, save_grey_image, scan_image,
     synthetic_fragments_image,
 };
 use shatter_analysis::write_csv;
@@ -20,22 +20,48 @@ use shatter_io::rundir::write_json;
 use crate::Failure;
 use crate::analyze::{figure, fit_pm, table};
 
+/// The area of a fragment (`--area`).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AreaArg {
+    /// Sub-pixel: interior pixels whole, the edge and its one-pixel ring by
+    /// their grey level between background and fragment.
+    Coverage,
+    /// The pixel count (off by the pixels the edge cuts).
+    Pixels,
+}
+
+impl From<AreaArg> for AreaMethod {
+    fn from(area: AreaArg) -> AreaMethod {
+        match area {
+            AreaArg::Coverage => AreaMethod::Coverage,
+            AreaArg::Pixels => AreaMethod::Pixels,
+        }
+    }
+}
+
 /// Options of `shatter scan`.
 #[derive(Args, Debug, Clone)]
 #[command(
     after_help = "Pixels brighter than --threshold (a fraction of full scale, the same for 8 and \
 16 bit) form fragments: clusters of 8-connected pixels (edges and corners), so fragments that \
-touch are one cluster. Per fragment: area w = pixels x (mm per pixel)^2, mass m = w^(3/2) (in \
-units of the unknown density x shape factor), centroid, and the shape parameter \
+touch are one cluster. Per fragment: area w = A x (mm per pixel)^2, mass m = w^(3/2) (in units \
+of the unknown density x shape factor), centroid, and the shape parameter \
 sqrt(lambda_1/lambda_2) of its second-moment tensor (a/b of an ellipse with semi-axes a >= b). \
+A is the coverage area (--area coverage, the default): the interior pixels (all 8 neighbours \
+in the fragment) count 1, every other pixel of the fragment and of its one-pixel ring (the \
+pixels below the threshold next to it) the fraction clamp((Y - b)/(f - b), 0, 1) it covers; b \
+is the background level (median of the pixels below the threshold outside every ring), f the \
+fragment's (median of its interior, else its brightest pixel); a ring pixel next to several \
+fragments is shared equally. --area pixels takes A = the pixel count instead; fragments.csv \
+has both (area_px, pixels). \
 The exponent tau of p(m) ~ m^(-tau) is the continuous maximum-likelihood fit of the simulations \
 (Clauset-Shalizi-Newman, bootstrap interval). Writes OUT/fragments.csv, mass_distribution.csv, \
 mass_exponent.csv, summary.json and mass_distribution.png/.svg (docs/experiments.md, C4).
 
 Test pictures: `shatter scan --synthetic PICTURE.png [--seed N] [--fragments K] \
-[--mass-exponent TAU] [--size W,H]` draws separate discs and ellipses whose masses follow \
-p(m) ~ m^(-TAU) (8-bit PNG, or 16-bit TIFF for a .tif/.tiff name) and writes their true \
-sizes to PICTURE.csv."
+[--mass-exponent TAU] [--size W,H]` draws separate anti-aliased discs and ellipses whose masses \
+follow p(m) ~ m^(-TAU) (8-bit PNG, or 16-bit TIFF for a .tif/.tiff name) and writes their true \
+sizes and drawn areas to PICTURE.csv."
 )]
 pub struct ScanArgs {
     /// Pictures of fragments: PNG or TIFF, 8 or 16 bit, grey or RGB (luminance).
@@ -45,12 +71,15 @@ pub struct ScanArgs {
     /// fraction of full scale in (0, 1).
     #[arg(long, value_name = "T", default_value_t = ScanOptions::default().threshold)]
     pub threshold: f64,
-    /// Scale of the pictures, mm per pixel (areas in mm^2 = pixels x S^2).
+    /// Scale of the pictures, mm per pixel (areas in mm^2 = A x S^2, A in px^2).
     #[arg(long, value_name = "S", default_value_t = ScanOptions::default().mm_per_pixel)]
     pub mm_per_pixel: f64,
     /// Clusters with fewer pixels are noise and dropped.
     #[arg(long, value_name = "N", default_value_t = ScanOptions::default().min_pixels)]
     pub min_pixels: u64,
+    /// The fragment area w: the sub-pixel coverage area, or the pixel count.
+    #[arg(long, value_enum, default_value_t = AreaArg::Coverage)]
+    pub area: AreaArg,
     /// Logarithmic bins per decade of p(m).
     #[arg(long, default_value_t = ScanOptions::default().bins_per_decade)]
     pub bins_per_decade: f64,
@@ -119,6 +148,7 @@ fn options(args: &ScanArgs) -> Result<ScanOptions, Failure> {
         threshold: args.threshold,
         mm_per_pixel: args.mm_per_pixel,
         min_pixels: args.min_pixels,
+        area: args.area.into(),
         bins_per_decade: args.bins_per_decade,
         ..defaults
     };
@@ -166,12 +196,16 @@ fn report(
     let dropped: usize = images.iter().map(|i| i.dropped).sum();
     println!(
         "C4 scanner analysis: {} fragment(s) in {} image(s), threshold {}, {} mm per pixel, \
-         clusters of at least {} pixels ({dropped} smaller dropped); output in {}",
+         clusters of at least {} pixels ({dropped} smaller dropped), area by {}; output in {}",
         analysis.fragments.len(),
         images.len(),
         options.threshold,
         options.mm_per_pixel,
         options.min_pixels,
+        match options.area {
+            AreaMethod::Coverage => "coverage",
+            AreaMethod::Pixels => "pixel count",
+        },
         out.display()
     );
     table(out, "fragments", &analysis.fragments)?;
@@ -193,12 +227,13 @@ fn report(
                 .count();
             println!(
                 "  {name}: {} x {} px, {} fragment(s), {} touching the edge, {:.2} % of the \
-                 pixels above the threshold",
+                 pixels above the threshold, background level {:.4}",
                 i.width,
                 i.height,
                 i.clusters.len(),
                 border,
-                100.0 * i.foreground_fraction
+                100.0 * i.foreground_fraction,
+                i.background
             );
             json!({
                 "image": name,
@@ -208,6 +243,7 @@ fn report(
                 "dropped_clusters": i.dropped,
                 "fragments_touching_border": border,
                 "foreground_fraction": i.foreground_fraction,
+                "background_level": i.background,
             })
         })
         .collect();
@@ -236,6 +272,8 @@ fn report(
         "connectivity": 8,
         "mm_per_pixel": options.mm_per_pixel,
         "min_pixels": options.min_pixels,
+        "area": options.area.name(),
+        "area_definition": options.area.definition(),
         "mass_definition": "m = area_mm2^(3/2), in units of the unknown density x shape factor",
         "cumulative_definition": "F(m) = fraction of the fragments with mass >= m",
         "min_fragments_for_fit": MIN_FRAGMENTS_FOR_FIT,

@@ -1,7 +1,8 @@
 //! End-to-end tests of `shatter scan` (docs/experiments.md C4): a synthetic
 //! picture drawn by `shatter scan --synthetic` is scanned into its tables,
-//! summary and plots with every fragment found; bad input exits 2, names the
-//! file and creates no output directory, even after good images.
+//! summary and plots with every fragment found, its areas by coverage and,
+//! with `--area pixels`, by pixel count; bad input exits 2, names the file
+//! and creates no output directory, even after good images.
 
 use std::path::Path;
 
@@ -67,10 +68,36 @@ fn a_synthetic_picture_is_scanned_into_tables_summary_and_plots() {
     assert_eq!(
         lines.next(),
         Some(
-            "image,fragment,pixels,area_mm2,mass,centroid_x_px,centroid_y_px,shape,touches_border"
+            "image,fragment,pixels,area_px,area_mm2,mass,centroid_x_px,centroid_y_px,shape,\
+             touches_border"
         )
     );
     assert_eq!(lines.count(), drawn, "every drawn fragment is found");
+    // the default area is the coverage area: area_mm2 = area_px x 0.5^2
+    let rows = |text: &str| -> Vec<(f64, f64, f64)> {
+        text.lines()
+            .skip(1)
+            .map(|line| {
+                let cells: Vec<f64> = line
+                    .split(',')
+                    .skip(2)
+                    .take(3)
+                    .map(|c| c.parse().unwrap())
+                    .collect();
+                (cells[0], cells[1], cells[2])
+            })
+            .collect()
+    };
+    for (pixels, area_px, area_mm2) in rows(&fragments) {
+        assert!(
+            (area_mm2 - 0.25 * area_px).abs() < 1e-9 * area_mm2,
+            "{area_mm2} {area_px}"
+        );
+        assert!(
+            (area_px / pixels - 1.0).abs() < 0.5,
+            "{area_px} px^2 of {pixels} pixels"
+        );
+    }
 
     let summary: serde_json::Value =
         serde_json::from_str(&read(&out.join("summary.json"))).expect("summary.json is JSON");
@@ -78,6 +105,12 @@ fn a_synthetic_picture_is_scanned_into_tables_summary_and_plots() {
     assert_eq!(summary["threshold"], 0.5);
     assert_eq!(summary["mm_per_pixel"], 0.5);
     assert_eq!(summary["connectivity"], 8);
+    assert_eq!(summary["area"], "coverage");
+    let background = summary["images"][0]["background_level"].as_f64().unwrap();
+    assert!(
+        (background - 0.1).abs() < 0.01,
+        "background level {background}"
+    );
     assert_eq!(summary["images"][0]["image"], picture_arg);
     assert_eq!(summary["mass_exponent"]["determined"], true);
     for file in [
@@ -88,6 +121,32 @@ fn a_synthetic_picture_is_scanned_into_tables_summary_and_plots() {
     ] {
         assert!(out.join(file).is_file(), "{file} written");
     }
+
+    // --area pixels: area_mm2 = pixels x 0.5^2, the same clusters
+    let by_count = scratch.path("scan-pixels");
+    let by_count_arg = by_count.display().to_string();
+    ok(
+        &scratch.0,
+        &[
+            "scan",
+            &picture_arg,
+            "--mm-per-pixel",
+            "0.5",
+            "--area",
+            "pixels",
+            "--out",
+            &by_count_arg,
+        ],
+    );
+    let counted = rows(&read(&by_count.join("fragments.csv")));
+    assert_eq!(counted.len(), drawn);
+    for ((pixels, area_px, area_mm2), coverage) in counted.iter().zip(rows(&fragments)) {
+        assert_eq!(area_mm2, &(0.25 * pixels));
+        assert_eq!((*pixels, *area_px), (coverage.0, coverage.1));
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&by_count.join("summary.json"))).expect("summary.json is JSON");
+    assert_eq!(summary["area"], "pixels");
 }
 
 #[test]
@@ -143,6 +202,10 @@ fn bad_input_exits_2_names_the_file_and_creates_nothing() {
             &["--mm-per-pixel 0 is not allowed"],
         ),
         (&[&good_arg, "--seed", "3"], &["--synthetic"]),
+        (
+            &[&good_arg, "--area", "weight"],
+            &["--area", "coverage", "pixels"],
+        ),
     ];
     for (args, stderr_has) in cases {
         let out = scratch.path("out");
