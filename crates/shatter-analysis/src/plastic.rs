@@ -446,9 +446,10 @@ pub struct PlasticExponentRow {
     /// Largest mass of the tail over m_min: a power law needs room to show.
     pub tail_span: f64,
     /// Whether τ is determined: a fit whose bootstrap error is below |τ|
-    /// (docs/experiments.md, Statistics conventions) over a tail that spans
-    /// at least [`MIN_TAIL_SPAN`] (fragments of one or two particles alone,
-    /// of two particle sizes, fit any exponent).
+    /// (docs/experiments.md, Statistics conventions), that the KS test does
+    /// not reject ([`ks_accepts`]), over a tail that spans at least
+    /// [`MIN_TAIL_SPAN`] (fragments of one or two particles alone, of two
+    /// particle sizes, fit any exponent).
     pub determined: bool,
     /// Why there is no fit or why it is not determined (empty otherwise).
     pub note: String,
@@ -457,6 +458,15 @@ pub struct PlasticExponentRow {
 /// The least span m_max/m_min of a fitted tail for τ to count as
 /// determined: one decade of mass.
 pub const MIN_TAIL_SPAN: f64 = 10.0;
+
+/// Whether a power law fitted to a tail of `n` samples passes the one-sample
+/// Kolmogorov–Smirnov test at 5 %: its KS distance is at most 1.36/√n. The
+/// test is lenient for a law whose parameters were fitted to the same data,
+/// so a law that fails it is plainly not the shape of the data (e.g. one huge
+/// fragment and hundreds of single particles), and its τ is not quoted.
+pub fn ks_accepts(ks: f64, n: usize) -> bool {
+    n > 0 && ks <= 1.36 / (n as f64).sqrt()
+}
 
 /// C2 tables.
 #[derive(Debug, Clone, PartialEq)]
@@ -542,9 +552,16 @@ pub fn plastic_masses(
                 let top = masses.iter().copied().fold(0.0, f64::max);
                 row.tail_span = top / fit.x_min;
                 let error_ok = crate::plot::all_determined(&[(row.tau, row.tau_err)]);
-                row.determined = error_ok && row.tail_span >= MIN_TAIL_SPAN;
+                let shape_ok = ks_accepts(fit.ks, fit.n_tail);
+                row.determined = error_ok && shape_ok && row.tail_span >= MIN_TAIL_SPAN;
                 if !error_ok {
                     row.note = "not determined: the bootstrap error exceeds tau".into();
+                } else if !shape_ok {
+                    row.note = format!(
+                        "not determined: the KS distance {:.3} rejects a power law (5 % limit {:.3})",
+                        fit.ks,
+                        1.36 / (fit.n_tail as f64).sqrt()
+                    );
                 } else if !row.determined {
                     row.note = format!(
                         "not determined: the tail spans a factor {:.2} of mass, less than a decade",

@@ -1009,7 +1009,8 @@ pub struct MassExponentRow {
     pub n_tail: usize,
     /// KS distance of the tail.
     pub ks: f64,
-    /// Whether τ is determined (a fit, and τ_err < τ).
+    /// Whether τ is determined (a fit, τ_err < τ, not rejected by the KS test,
+    /// over a tail spanning at least a decade of mass, as in C2).
     pub determined: bool,
     /// How τ was estimated.
     pub method: String,
@@ -1055,9 +1056,9 @@ pub fn mass_exponent(masses: &[f64], options: &ExponentOptions) -> Result<PowerL
     bootstrap_continuous(masses, &opts, &options.bootstrap).map_err(|e| e.to_string())
 }
 
-fn exponent_row(fragments: usize, fit: &Result<PowerLawFit, String>) -> MassExponentRow {
+fn exponent_row(masses: &[f64], fit: &Result<PowerLawFit, String>) -> MassExponentRow {
     let mut row = MassExponentRow {
-        fragments,
+        fragments: masses.len(),
         tau: f64::NAN,
         tau_err: f64::NAN,
         ci_low: f64::NAN,
@@ -1089,9 +1090,25 @@ fn exponent_row(fragments: usize, fit: &Result<PowerLawFit, String>) -> MassExpo
             (row.tau, row.tau_err, row.ci_low, row.ci_high, row.ci_level) =
                 (f.alpha, f.alpha_err, f.ci.0, f.ci.1, f.ci_level);
             (row.mass_min, row.n_tail, row.ks) = (f.x_min, f.n_tail, f.ks);
-            row.determined = is_determined(f.alpha, f.alpha_err);
-            if !row.determined {
+            let span = masses.iter().copied().fold(0.0, f64::max) / f.x_min;
+            let shape_ok = crate::plastic::ks_accepts(f.ks, f.n_tail);
+            row.determined = is_determined(f.alpha, f.alpha_err)
+                && shape_ok
+                && span >= crate::plastic::MIN_TAIL_SPAN;
+            if !is_determined(f.alpha, f.alpha_err) {
                 row.note = format!("{NOT_DETERMINED}: error >= |value|");
+            } else if !shape_ok {
+                row.note = format!(
+                    "{NOT_DETERMINED}: the KS distance {:.3} rejects a power law (5 % limit {:.3})",
+                    f.ks,
+                    1.36 / (f.n_tail as f64).sqrt()
+                );
+            } else if !row.determined {
+                // e.g. a tail of single particles of two sizes, which fits
+                // any exponent
+                row.note = format!(
+                    "{NOT_DETERMINED}: the tail spans a factor {span:.2} of mass, less than a decade"
+                );
             }
         }
     }
@@ -1154,7 +1171,7 @@ pub fn analyze_scans(
         .collect();
     let fit = mass_exponent(&masses, &options.exponent);
     Ok(ScanAnalysis {
-        exponent: exponent_row(masses.len(), &fit),
+        exponent: exponent_row(&masses, &fit),
         fit: fit.ok(),
         fragments,
         bins,

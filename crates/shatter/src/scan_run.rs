@@ -260,6 +260,9 @@ fn report(
             e.n_tail,
             e.fragments
         );
+        if !e.determined {
+            println!("    {}", e.note);
+        }
     } else {
         println!("  tau {}", e.note);
     }
