@@ -188,6 +188,30 @@ pub struct CriticalVelocity {
     pub velocities: usize,
 }
 
+/// The standard deviation of the peak position ([`peak_position`]) of the
+/// means of `samples` (one set of per-run values per abscissa `x`) over
+/// bootstrap replicas that resample each set with replacement.
+pub fn peak_bootstrap_spread(x: &[f64], samples: &[Vec<f64>], bootstrap: Bootstrap) -> f64 {
+    let replicas: Vec<f64> = (0..bootstrap.replicas)
+        .map(|b| {
+            let mut rng = replica_stream(bootstrap.seed, b as u64);
+            let resampled: Vec<f64> = samples
+                .iter()
+                .map(|s| {
+                    (0..s.len())
+                        .map(|_| s[uniform_index(&mut rng, s.len())])
+                        .sum::<f64>()
+                        / s.len() as f64
+                })
+                .collect();
+            peak_position(x, &resampled).0
+        })
+        .collect();
+    let spread = MeanSe::of(&replicas);
+    // s.e. × √n is the standard deviation of the replicas
+    spread.se * (spread.n as f64).sqrt()
+}
+
 /// v_c(R) for every radius with at least three velocities: the interpolated
 /// maximum of ⟨m⟩(v₀) ([`peak_position`]), with a bootstrap error over seeds.
 pub fn critical_velocities(runs: &[Run], bootstrap: Bootstrap) -> Vec<CriticalVelocity> {
@@ -205,20 +229,6 @@ pub fn critical_velocities(runs: &[Run], bootstrap: Bootstrap) -> Vec<CriticalVe
         let samples = &per_run[range.clone()];
         let means: Vec<f64> = samples.iter().map(|s| MeanSe::of(s).mean).collect();
         let (vc, bracketed) = peak_position(&v, &means);
-        let mut replica_vc = Vec::with_capacity(bootstrap.replicas);
-        for b in 0..bootstrap.replicas {
-            let mut rng = replica_stream(bootstrap.seed, b as u64);
-            let resampled: Vec<f64> = samples
-                .iter()
-                .map(|s| {
-                    (0..s.len())
-                        .map(|_| s[uniform_index(&mut rng, s.len())])
-                        .sum::<f64>()
-                        / s.len() as f64
-                })
-                .collect();
-            replica_vc.push(peak_position(&v, &resampled).0);
-        }
         let mut sources: Vec<&str> = Vec::new();
         for p in &points[range] {
             for s in p.source.split(';') {
@@ -227,9 +237,7 @@ pub fn critical_velocities(runs: &[Run], bootstrap: Bootstrap) -> Vec<CriticalVe
                 }
             }
         }
-        let spread = MeanSe::of(&replica_vc);
-        // s.e. × √n is the standard deviation of the replicas
-        let boot = spread.se * (spread.n as f64).sqrt();
+        let boot = peak_bootstrap_spread(&v, samples, bootstrap);
         let step = grid_step(&v, &means);
         out.push(CriticalVelocity {
             source: sources.join(";"),

@@ -21,11 +21,10 @@ use std::path::PathBuf;
 use serde::Serialize;
 use shatter_stats::histogram::{linear_binned_density, log_binned_density};
 use shatter_stats::powerlaw::{BootstrapOptions, CiMethod, PowerLawOptions, bootstrap_continuous};
-use shatter_stats::rng::{replica_stream, uniform_index};
 
 use crate::error::AnalysisError;
 use crate::input::{discover, format_error, parse_params, read_columns, read_text};
-use crate::mean_mass::{Bootstrap, grid_step, peak_position};
+use crate::mean_mass::{Bootstrap, grid_step, peak_bootstrap_spread, peak_position};
 use crate::plot::{Figure, Legend, Panel, Series, short_number, value_error};
 use crate::points::{MeanSe, same_value};
 
@@ -247,23 +246,7 @@ pub fn plastic_order(runs: &[PlasticRun], bootstrap: Bootstrap) -> PlasticOrder 
                 .collect();
             let means: Vec<f64> = samples.iter().map(|s| MeanSe::of(s).mean).collect();
             let (vc, bracketed) = peak_position(&v, &means);
-            let replicas: Vec<f64> = (0..bootstrap.replicas)
-                .map(|b| {
-                    let mut rng = replica_stream(bootstrap.seed, b as u64);
-                    let resampled: Vec<f64> = samples
-                        .iter()
-                        .map(|s| {
-                            (0..s.len())
-                                .map(|_| s[uniform_index(&mut rng, s.len())])
-                                .sum::<f64>()
-                                / s.len() as f64
-                        })
-                        .collect();
-                    peak_position(&v, &resampled).0
-                })
-                .collect();
-            let spread = MeanSe::of(&replicas);
-            let boot = spread.se * (spread.n as f64).sqrt();
+            let boot = peak_bootstrap_spread(&v, &samples, bootstrap);
             let step = grid_step(&v, &means);
             vcs.push(PlasticVcRow {
                 preset: group[0].preset.clone(),
@@ -868,6 +851,7 @@ mod tests {
     #[test]
     fn the_mass_exponent_of_a_known_power_law() {
         use shatter_stats::powerlaw::sample_continuous;
+        use shatter_stats::rng::replica_stream;
         let mut rng = replica_stream(7, 0);
         let mut fragments = vec![PlasticFragment {
             mass: 1.0,

@@ -762,6 +762,23 @@ fn write_provenance(out: &Path, args: &AnalyzeArgs, runs: &[Run]) -> Result<(), 
     })
 }
 
+/// The output directory of an analysis (`--out`, else FIRST_INPUT/analysis),
+/// made, and said on the terminal with the number of `what` read.
+pub(crate) fn output_dir(args: &AnalyzeArgs, count: usize, what: &str) -> Result<PathBuf, Failure> {
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&args.inputs[0]));
+    std::fs::create_dir_all(&out)
+        .map_err(|e| Failure::run(format!("cannot create {}: {e}", out.display())))?;
+    println!(
+        "{count} {what} from {} input(s); output in {}",
+        args.inputs.len(),
+        out.display()
+    );
+    Ok(out)
+}
+
 /// Part C: the plastic presets' runs (docs/experiments.md C1-C3).
 fn plastic(args: &AnalyzeArgs) -> Result<(), Failure> {
     use shatter_analysis::plastic::{
@@ -770,18 +787,7 @@ fn plastic(args: &AnalyzeArgs) -> Result<(), Failure> {
     };
     let m = args.measurement;
     let runs = load_plastic_runs(&args.inputs).map_err(fail)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| default_out(&args.inputs[0]));
-    std::fs::create_dir_all(&out)
-        .map_err(|e| Failure::run(format!("cannot create {}: {e}", out.display())))?;
-    println!(
-        "{} impact runs from {} input(s); output in {}",
-        runs.len(),
-        args.inputs.len(),
-        out.display()
-    );
+    let out = output_dir(args, runs.len(), "impact runs")?;
     let all = m == Measurement::Plastic;
     if all || m == Measurement::PlasticOrder {
         println!("C1 largest fragments against v0 per preset");
@@ -905,18 +911,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
         damage_series: matches!(m, DamageRate | TotalDamage | All),
     };
     let runs = load_runs(&args.inputs, contents).map_err(fail)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| default_out(&args.inputs[0]));
-    std::fs::create_dir_all(&out)
-        .map_err(|e| Failure::run(format!("cannot create {}: {e}", out.display())))?;
-    println!(
-        "{} runs from {} input(s); output in {}",
-        runs.len(),
-        args.inputs.len(),
-        out.display()
-    );
+    let out = output_dir(args, runs.len(), "runs")?;
     write_provenance(&out, args, &runs)?;
     let mut shared = Shared {
         runs: &runs,
@@ -1007,18 +1002,7 @@ fn fbm(args: &AnalyzeArgs) -> Result<(), Failure> {
         )));
     }
     let runs = load_fbm_runs(&args.inputs).map_err(fail)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| args.inputs[0].join("analysis"));
-    std::fs::create_dir_all(&out)
-        .map_err(|e| Failure::run(format!("cannot create {}: {e}", out.display())))?;
-    println!(
-        "{} fbm runs from {} input(s); output in {}",
-        runs.len(),
-        args.inputs.len(),
-        out.display()
-    );
+    let out = output_dir(args, runs.len(), "fbm runs")?;
     if args.measurement == Measurement::FbmDamage {
         println!("D2 damage at the peak of sigma(epsilon)");
         let rows = fbm_damage(&runs).map_err(fail)?;
