@@ -639,11 +639,20 @@ fn exported_fragment_masses_give_the_mass_distributions() {
             String::from_utf8(read(&out.join("points").join(&p).join("fragments.csv"))).unwrap();
         let cut =
             String::from_utf8(read(&light.join("points").join(&p).join("fragments.csv"))).unwrap();
-        assert_eq!(cut.lines().next(), Some("fragment,particles,mass"));
+        assert_eq!(
+            cut.lines().next(),
+            Some("fragment,particles,mass,splash_angle_deg")
+        );
         assert_eq!(cut.lines().count(), full.lines().count());
+        let header: Vec<&str> = full.lines().next().unwrap().split(',').collect();
+        let angle = header
+            .iter()
+            .position(|h| *h == "splash_angle_deg")
+            .unwrap();
         for (a, b) in full.lines().skip(1).zip(cut.lines().skip(1)) {
-            let first3: Vec<&str> = a.split(',').take(3).collect();
-            assert_eq!(first3.join(","), b, "{p}");
+            let fields: Vec<&str> = a.split(',').collect();
+            let kept = [fields[0], fields[1], fields[2], fields[angle]];
+            assert_eq!(kept.join(","), b, "{p}");
         }
         assert!(
             light

@@ -34,8 +34,9 @@ pub struct CollectArgs {
     #[arg(long, value_name = "FILE", requires = "export")]
     pub export_extra: Vec<String>,
     /// With --export: per point also `fragments.csv` cut to its columns
-    /// fragment, particles, mass: what the mass distributions (B2–B4) read,
-    /// a third of the full table's size.
+    /// fragment, particles, mass (and splash_angle_deg where runs have it):
+    /// what the mass distributions (B2–B4, C2) and the splash angle (C3)
+    /// read, a third of the full table's size.
     #[arg(long, requires = "export")]
     pub export_masses: bool,
     /// With --export: copy `timeseries.csv` (when it is exported) with only
@@ -68,18 +69,27 @@ fn copy_every(from: &std::path::Path, to: &std::path::Path, every: usize) -> std
 
 /// The columns of `fragments.csv` that `--export-masses` keeps.
 const MASS_COLUMNS: &[&str] = &["fragment", "particles", "mass"];
+/// And those it keeps where the table has them (C3 reads the splash angle).
+const MASS_COLUMNS_IF_PRESENT: &[&str] = &["splash_angle_deg"];
 
-/// Copies the CSV table `from` to `to` with only `columns`, in that order
-/// (the fields are numbers, never quoted). A column the header lacks is an
-/// error of kind InvalidData.
+/// Copies the CSV table `from` to `to` with only `columns`, in that order,
+/// then those of `if_present` that its header has (the fields are numbers,
+/// never quoted). A column of `columns` the header lacks is an error of kind
+/// InvalidData.
 fn copy_columns(
     from: &std::path::Path,
     to: &std::path::Path,
     columns: &[&str],
+    if_present: &[&str],
 ) -> std::io::Result<()> {
     let text = std::fs::read_to_string(from)?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let columns: Vec<&str> = columns
+        .iter()
+        .copied()
+        .chain(if_present.iter().copied().filter(|c| header.contains(c)))
+        .collect();
     let picks: Vec<usize> = columns
         .iter()
         .map(|c| {
@@ -163,7 +173,12 @@ fn export(
         let fragments = from.join("fragments.csv");
         // the full table of --export-extra fragments.csv wins
         if masses && fragments.is_file() && !extra.iter().any(|f| f == "fragments.csv") {
-            copy_columns(&fragments, &to.join("fragments.csv"), MASS_COLUMNS)?;
+            copy_columns(
+                &fragments,
+                &to.join("fragments.csv"),
+                MASS_COLUMNS,
+                MASS_COLUMNS_IF_PRESENT,
+            )?;
         }
     }
     Ok(())
