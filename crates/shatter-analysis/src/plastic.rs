@@ -733,21 +733,31 @@ pub fn splash(runs: &[PlasticRun]) -> Result<Splash, AnalysisError> {
     Ok(Splash { bins, rows })
 }
 
-/// C3 plot: the Φ distribution by number and by mass, a curve per (preset, v₀).
-pub fn plot_splash(splash: &Splash, runs: &[PlasticRun]) -> Figure {
+/// C3 plot: the Φ distribution by number (`by_mass` false) or weighted by
+/// mass, one panel per preset, a curve per v₀ (and R).
+pub fn plot_splash(splash: &Splash, runs: &[PlasticRun], by_mass: bool) -> Figure {
     let radii = distinct_radii(runs);
-    let panel = |title: &str, y: &str| Panel {
-        title: title.into(),
-        x_label: "splash angle Phi (degrees)".into(),
-        y_label: y.into(),
-        ..Panel::default()
+    let (what, y_label) = if by_mass {
+        ("by mass", "fraction of mass per degree")
+    } else {
+        ("by number", "fraction of fragments per degree")
     };
-    let mut number = panel(
-        "C3 splash angle, by number",
-        "fraction of fragments per degree",
-    );
-    let mut mass = panel("C3 splash angle, by mass", "fraction of mass per degree");
+    let mut panels: Vec<Panel> = Vec::new();
     for r in &splash.rows {
+        let title = format!("C3 splash angle {what}, {}", r.preset);
+        if !panels.iter().any(|p| p.title == title) {
+            panels.push(Panel {
+                title: title.clone(),
+                x_label: "splash angle Phi (degrees)".into(),
+                y_label: y_label.into(),
+                legend: Legend::UpperLeft,
+                ..Panel::default()
+            });
+        }
+        let panel = panels
+            .iter_mut()
+            .find(|p| p.title == title)
+            .expect("just added");
         let bins: Vec<&SplashBinRow> = splash
             .bins
             .iter()
@@ -759,20 +769,22 @@ pub fn plot_splash(splash: &Splash, runs: &[PlasticRun]) -> Figure {
             .collect();
         let centre = |b: &SplashBinRow| 0.5 * (b.phi_lo + b.phi_hi);
         let label = point_label(&r.preset, r.radius, r.velocity, radii);
-        number.series.push(Series::line_points(
-            label.clone(),
-            bins.iter().map(|b| (centre(b), b.number_density)).collect(),
-            Vec::new(),
-        ));
-        mass.series.push(Series::line_points(
+        panel.series.push(Series::line_points(
             label,
-            bins.iter().map(|b| (centre(b), b.mass_density)).collect(),
+            bins.iter()
+                .map(|b| {
+                    let y = if by_mass {
+                        b.mass_density
+                    } else {
+                        b.number_density
+                    };
+                    (centre(b), y)
+                })
+                .collect(),
             Vec::new(),
         ));
     }
-    Figure {
-        panels: vec![number, mass],
-    }
+    Figure { panels }
 }
 
 #[cfg(test)]

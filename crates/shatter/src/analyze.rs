@@ -93,7 +93,8 @@ pub enum Measurement {
     PlasticMasses,
     /// C3: distribution of the splash angle Phi between fragment velocity and
     /// impact direction, by number and by mass, in 10 degree bins. Tables
-    /// c3_splash_angle.csv, c3_splash_summary.csv, plot c3_splash_angle.
+    /// c3_splash_angle.csv, c3_splash_summary.csv, plots c3_splash_angle (by
+    /// number) and c3_splash_angle_mass.
     Splash,
     /// C1-C3 from the same runs.
     Plastic,
@@ -871,7 +872,8 @@ fn plastic(args: &AnalyzeArgs) -> Result<(), Failure> {
         let s = splash(&runs).map_err(fail)?;
         table(&out, "c3_splash_angle", &s.bins)?;
         table(&out, "c3_splash_summary", &s.rows)?;
-        figure(&out, "c3_splash_angle", &plot_splash(&s, &runs))?;
+        figure(&out, "c3_splash_angle", &plot_splash(&s, &runs, false))?;
+        figure(&out, "c3_splash_angle_mass", &plot_splash(&s, &runs, true))?;
         for r in &s.rows {
             println!(
                 "  {:<16} v0 = {:>8.4}: {} moving fragments, mean Phi {:.1} deg (mass-weighted {:.1}), within 60-120 deg: {:.3} of fragments, {:.3} of mass",
