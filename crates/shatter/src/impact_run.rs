@@ -232,10 +232,14 @@ fn print_summary(s: &serde_json::Value, dir: &Path) {
             s["damage_initial"].as_f64().unwrap_or(0.0)
         );
     }
-    println!(
-        "  flattening           {:.4} (1 − H/H₀ of the largest fragment along the impact axis)",
-        s["flattening"].as_f64().unwrap_or(0.0)
-    );
+    // The flattening describes a sample that stayed mostly whole; the
+    // largest fragment of a shattered one is a piece (docs/model.md §4).
+    if s["m_max_over_m_tot"].as_f64().unwrap_or(0.0) >= 0.5 {
+        println!(
+            "  flattening           {:.4} (1 − H/H₀ of the largest fragment along the impact axis)",
+            s["flattening"].as_f64().unwrap_or(0.0)
+        );
+    }
     println!(
         "  max plate overlap    {:.3} r (largest ξ/r_i; the limit is {PLATE_OVERLAP_LIMIT})",
         s["max_plate_overlap_over_radius"].as_f64().unwrap_or(0.0)
