@@ -249,6 +249,15 @@ fn default_run_is_identical_for_any_thread_count() {
     assert_same_results(&runs[0].0, &runs[2].0);
 }
 
+/// The run of `args` with one thread into `one` and with two into `two`.
+fn one_and_two_threads(scratch: &Scratch, args: &[&str]) -> (PathBuf, PathBuf) {
+    let one = scratch.path("one");
+    let two = scratch.path("two");
+    impact(&scratch.0, &one, &[args, &["--threads", "1"]].concat());
+    impact(&scratch.0, &two, &[args, &["--threads", "2"]].concat());
+    (one, two)
+}
+
 /// The default breaks a beam or so; a fast impact breaks thousands, so the
 /// order of many breaks and fragments is compared too.
 #[test]
@@ -262,10 +271,7 @@ fn many_breaks_are_identical_for_one_and_two_threads() {
         "--set",
         "output.snapshot_interval=0",
     ];
-    let one = scratch.path("one");
-    let two = scratch.path("two");
-    impact(&scratch.0, &one, &[&args[..], &["--threads", "1"]].concat());
-    impact(&scratch.0, &two, &[&args[..], &["--threads", "2"]].concat());
+    let (one, two) = one_and_two_threads(&scratch, &args);
     let broken = summary(&one)["broken_beams"].as_u64().unwrap();
     assert!(broken > 100, "only {broken} breaks: the test means little");
     assert_same_results(&one, &two);
@@ -285,10 +291,7 @@ fn healing_runs_are_identical_for_one_and_two_threads() {
         "--set",
         "output.snapshot_interval=0",
     ];
-    let one = scratch.path("one");
-    let two = scratch.path("two");
-    impact(&scratch.0, &one, &[&args[..], &["--threads", "1"]].concat());
-    impact(&scratch.0, &two, &[&args[..], &["--threads", "2"]].concat());
+    let (one, two) = one_and_two_threads(&scratch, &args);
     assert_same_results(&one, &two);
     let s = summary(&one);
     let healed = s["healed_beams"].as_u64().unwrap();
