@@ -160,6 +160,48 @@ pub fn group_plastic(runs: &[PlasticRun]) -> Vec<PlasticPoint> {
     points
 }
 
+/// The index ranges of consecutive entries of `items` (sorted by preset
+/// and R) with the same (preset, R).
+fn preset_radius_groups<T>(
+    items: &[T],
+    key: impl Fn(&T) -> (&str, f64),
+) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start < items.len() {
+        let (preset, radius) = key(&items[start]);
+        let len = items[start..]
+            .iter()
+            .take_while(|x| {
+                let (p, r) = key(x);
+                p == preset && same_value(r, radius)
+            })
+            .count();
+        out.push(start..start + len);
+        start += len;
+    }
+    out
+}
+
+/// The panel of `panels` titled `title`, appended by `make` if there is none.
+fn panel_titled<'p>(
+    panels: &'p mut Vec<Panel>,
+    title: &str,
+    make: impl FnOnce() -> Panel,
+) -> &'p mut Panel {
+    let k = match panels.iter().position(|p| p.title == title) {
+        Some(k) => k,
+        None => {
+            panels.push(Panel {
+                title: title.to_string(),
+                ..make()
+            });
+            panels.len() - 1
+        }
+    };
+    &mut panels[k]
+}
+
 /// C1: one (preset, R, v₀).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlasticOrderRow {
@@ -223,16 +265,8 @@ fn mean_se_of(runs: &[PlasticRun], ids: &[usize], f: impl Fn(&PlasticRun) -> f64
 pub fn plastic_order(runs: &[PlasticRun], bootstrap: Bootstrap) -> PlasticOrder {
     let points = group_plastic(runs);
     let mut vcs = Vec::new();
-    let mut start = 0;
-    while start < points.len() {
-        let end = start
-            + points[start..]
-                .iter()
-                .take_while(|p| {
-                    p.preset == points[start].preset && same_value(p.radius, points[start].radius)
-                })
-                .count();
-        let group = &points[start..end];
+    for range in preset_radius_groups(&points, |p| (p.preset.as_str(), p.radius)) {
+        let group = &points[range];
         if group.len() >= 3 {
             let v: Vec<f64> = group.iter().map(|p| p.velocity).collect();
             let samples: Vec<Vec<f64>> = group
@@ -260,7 +294,6 @@ pub fn plastic_order(runs: &[PlasticRun], bootstrap: Bootstrap) -> PlasticOrder 
                 velocities: v.len(),
             });
         }
-        start = end;
     }
     let rows = points
         .iter()
@@ -332,17 +365,9 @@ pub fn plot_plastic_order(order: &PlasticOrder) -> Figure {
         Legend::UpperLeft,
     );
     let mut flat = panel("C1 permanent deformation", "<1 - H/H0>", Legend::UpperLeft);
-    let mut start = 0;
     let rows = &order.rows;
-    while start < rows.len() {
-        let end = start
-            + rows[start..]
-                .iter()
-                .take_while(|r| {
-                    r.preset == rows[start].preset && same_value(r.radius, rows[start].radius)
-                })
-                .count();
-        let group = &rows[start..end];
+    for range in preset_radius_groups(rows, |r| (r.preset.as_str(), r.radius)) {
+        let group = &rows[range];
         let x = |r: &PlasticOrderRow| {
             if scaled {
                 r.velocity_over_vc
@@ -381,7 +406,6 @@ pub fn plot_plastic_order(order: &PlasticOrder) -> Figure {
         }));
         flat.series
             .push(series(&|r| (r.flattening, r.flattening_err)));
-        start = end;
     }
     Figure {
         panels: vec![max, second, flat],
@@ -566,20 +590,13 @@ pub fn plot_plastic_masses(masses: &PlasticMasses, runs: &[PlasticRun]) -> Figur
     let mut panels: Vec<Panel> = Vec::new();
     for e in &masses.exponents {
         let title = format!("C2 fragment masses, {}", e.preset);
-        if !panels.iter().any(|p| p.title == title) {
-            panels.push(Panel {
-                title: title.clone(),
-                x_label: "m (kg)".into(),
-                y_label: "p(m) (1/kg)".into(),
-                x_log: true,
-                y_log: true,
-                ..Panel::default()
-            });
-        }
-        let panel = panels
-            .iter_mut()
-            .find(|p| p.title == title)
-            .expect("just added");
+        let panel = panel_titled(&mut panels, &title, || Panel {
+            x_label: "m (kg)".into(),
+            y_label: "p(m) (1/kg)".into(),
+            x_log: true,
+            y_log: true,
+            ..Panel::default()
+        });
         let bins: Vec<&PlasticMassBinRow> = masses
             .bins
             .iter()
@@ -745,19 +762,12 @@ pub fn plot_splash(splash: &Splash, runs: &[PlasticRun], by_mass: bool) -> Figur
     let mut panels: Vec<Panel> = Vec::new();
     for r in &splash.rows {
         let title = format!("C3 splash angle {what}, {}", r.preset);
-        if !panels.iter().any(|p| p.title == title) {
-            panels.push(Panel {
-                title: title.clone(),
-                x_label: "splash angle Phi (degrees)".into(),
-                y_label: y_label.into(),
-                legend: Legend::UpperLeft,
-                ..Panel::default()
-            });
-        }
-        let panel = panels
-            .iter_mut()
-            .find(|p| p.title == title)
-            .expect("just added");
+        let panel = panel_titled(&mut panels, &title, || Panel {
+            x_label: "splash angle Phi (degrees)".into(),
+            y_label: y_label.into(),
+            legend: Legend::UpperLeft,
+            ..Panel::default()
+        });
         let bins: Vec<&SplashBinRow> = splash
             .bins
             .iter()
