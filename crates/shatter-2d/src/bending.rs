@@ -17,6 +17,7 @@
 //! series reports the kinetic energy and the beams' elastic energy only).
 
 use glam::DVec2;
+use serde::{Deserialize, Serialize};
 use shatter_core::rng::Streams;
 use shatter_core::validate::Validate;
 use thiserror::Error;
@@ -76,6 +77,11 @@ impl StopReason {
 }
 
 /// The running experiment: the solid and the record of the loading curve.
+///
+/// Serialisable as a whole: a deserialised `Bend` continues the run step for
+/// step, byte for byte, as the one it was serialised from (checkpoints; only
+/// the wall-clock [`StageTimers`](crate::solid::StageTimers) restart at zero).
+#[derive(Serialize, Deserialize)]
 pub struct Bend {
     pub solid: Solid,
     /// Height of each beam's crossing of the mid-line above the bar's bottom

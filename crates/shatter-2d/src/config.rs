@@ -86,6 +86,17 @@ pub enum Limit {
     Explicit,
 }
 
+impl Limit {
+    /// The name in configs and summaries.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Limit::Stretching => "stretching",
+            Limit::Bending => "bending",
+            Limit::Explicit => "explicit",
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BreakingConfig {
@@ -135,6 +146,7 @@ pub struct RunConfig {
     pub relax_kinetic_fraction: f64,
     pub stop_force_fraction: f64,
     pub neighbour_skin_cells: f64,
+    pub max_memory_gib: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -143,6 +155,8 @@ pub struct OutputConfig {
     pub timeseries_interval: f64,
     pub snapshot_interval: f64,
     pub burst_correlation_steps: f64,
+    pub max_snapshots: u64,
+    pub max_rows: u64,
 }
 
 impl Default for BendConfig {
@@ -270,7 +284,14 @@ impl Validate for BendConfig {
                 "a number in [0, 1)",
             ));
         }
-        positive(&mut out, "run.neighbour_skin_cells", r.neighbour_skin_cells);
+        if !(r.neighbour_skin_cells > 0.0 && r.neighbour_skin_cells <= 2.0) {
+            out.push(Invalid::new(
+                "run.neighbour_skin_cells",
+                r.neighbour_skin_cells,
+                "a number of cells in (0, 2]",
+            ));
+        }
+        non_negative(&mut out, "run.max_memory_gib", r.max_memory_gib);
 
         let o = &self.output;
         positive(
@@ -279,6 +300,20 @@ impl Validate for BendConfig {
             o.timeseries_interval,
         );
         non_negative(&mut out, "output.snapshot_interval", o.snapshot_interval);
+        if o.max_snapshots < 2 {
+            out.push(Invalid::new(
+                "output.max_snapshots",
+                o.max_snapshots,
+                "an integer >= 2 (the first and the last state)",
+            ));
+        }
+        if o.max_rows < 1 {
+            out.push(Invalid::new(
+                "output.max_rows",
+                o.max_rows,
+                "an integer >= 1",
+            ));
+        }
         if !(o.burst_correlation_steps >= 1.0 && o.burst_correlation_steps.is_finite()) {
             out.push(Invalid::new(
                 "output.burst_correlation_steps",

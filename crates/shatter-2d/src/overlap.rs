@@ -604,7 +604,7 @@ fn line_geometry(
 /// Two arcs of the Jordan curve ∂(i ∩ j) that share only their end points
 /// make all of it. Round-off moves the vertices by ulps, as the clip does; 3
 /// keeps the cases where the clip would merge vertices for the clip.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CrossingEdges {
     pub a1: u8,
     pub b1: u8,

@@ -390,7 +390,7 @@ impl ConvexPolygon {
 /// an outline is ~100 contiguous bytes, where a [`ConvexPolygon`] reserves
 /// room for [`MAX_VERTICES`]; moving every polygon each step then streams
 /// through memory instead of missing the cache on every polygon.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Outlines {
     start: Vec<u32>,
     vertices: Vec<DVec2>,

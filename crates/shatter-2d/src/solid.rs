@@ -19,6 +19,7 @@ use std::sync::OnceLock;
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use shatter_core::breaking::{BreakRule, Thresholds, breaks, dominant_mode};
 use shatter_core::cell_list::NeighbourList;
 use shatter_core::events::BreakEvent;
@@ -47,14 +48,14 @@ pub const THRESHOLD_STREAM: &str = "bend-beam-thresholds";
 /// Loads of one interaction on its two bodies: the force on i (j gets −force_i
 /// at the same point, or the beam's opposite force) and the torques on i and
 /// j, in that order — indexed by the side, so the gather needs no branch.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 struct PairLoad {
     force_i: DVec2,
     torque: [f64; 2],
 }
 
 /// Per-beam deformation recorded by the load loop (for output and events).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct BeamState {
     pub strain: f64,
     pub theta_i: f64,
@@ -66,9 +67,11 @@ pub struct BeamState {
 /// evaluated at. The step writes only the compact [`Outlines`]; the
 /// [`ConvexPolygon`]s of `iter` and indexing (for output) are made from them
 /// on first use after a step.
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Serialize, Deserialize)]
 pub struct World {
     outlines: Outlines,
+    // skip: a cache of `outlines`, emptied whenever they change and remade from them on use.
+    #[serde(skip)]
     polygons: OnceLock<Vec<ConvexPolygon>>,
 }
 
@@ -132,6 +135,7 @@ impl<'a> IntoIterator for &'a World {
 }
 
 /// The polygons: body-frame shapes, mass properties and state, SoA.
+#[derive(Serialize, Deserialize)]
 pub struct Polygons {
     /// Body-frame vertices (centroid at the origin, φ = 0 at construction).
     pub shape: Vec<ConvexPolygon>,
@@ -153,6 +157,7 @@ pub struct Polygons {
 }
 
 /// The beams: index pairs, rest states, thresholds and flags.
+#[derive(Serialize, Deserialize)]
 pub struct Beams {
     pub ends: Vec<[u32; 2]>,
     pub rest: Vec<BeamRest2>,
@@ -179,7 +184,7 @@ impl Beams {
 
 /// A loading plate: a polygon on a prescribed path x(t) = x₀ + v t, without
 /// rotation, of infinite mass.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Plate {
     /// Body-frame vertices (centroid at the origin).
     pub shape: ConvexPolygon,
@@ -217,7 +222,7 @@ impl Plate {
 }
 
 /// Parameters of the time step.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct StepParams {
     pub dt: f64,
     /// Law of the polygon–polygon overlaps.
@@ -238,7 +243,7 @@ pub struct StepParams {
 
 /// Compressed adjacency: the entries of body k are
 /// `items[start[k]..start[k + 1]]`, each (interaction index, whether k is its i).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 struct Adjacency {
     start: Vec<u32>,
     items: Vec<(u32, bool)>,
@@ -279,9 +284,11 @@ impl Adjacency {
 
 /// Candidate overlaps: polygon pairs and polygon–plate pairs whose bounding
 /// circles are within the skin, with their load slots.
-#[derive(Default)]
+#[derive(Default, Serialize, Deserialize)]
 struct Candidates {
     list: NeighbourList,
+    // skip: refilled from the positions by `rebuild_candidates` just before its one read.
+    #[serde(skip)]
     centres: Vec<DVec3>,
     pair_load: Vec<PairLoad>,
     /// Per pair, what the last step learnt: the code of the axis that
@@ -316,6 +323,10 @@ pub struct NewBeam {
 }
 
 /// The 2D solid and its plates.
+///
+/// Serialisable: its serialised form is the whole state a later step
+/// depends on (a checkpoint), without the wall-clock timers.
+#[derive(Serialize, Deserialize)]
 pub struct Solid {
     pub polygons: Polygons,
     pub beams: Beams,
@@ -339,6 +350,8 @@ pub struct Solid {
     acceleration: Vec<DVec2>,
     angular_acceleration: Vec<f64>,
     /// Wall time spent in each stage of the step.
+    // skip: wall-clock time, read by no step.
+    #[serde(skip)]
     pub timers: StageTimers,
     /// Body of each polygon for the relative background damping: the
     /// damping acts on the motion relative to the rigid motion of the
@@ -363,7 +376,7 @@ pub struct Solid {
 /// modes with the damping ratio γ_b/(2ω)) but neither drags the bar through
 /// the lab nor resists the plates. Summed in index order, so the result does
 /// not depend on the thread count.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RigidMotion {
     /// Centre of mass X (m).
     pub centre: DVec2,

@@ -6,11 +6,12 @@
 //! ε, the end rotations θ_i, θ_j relative to the current chord, and the twist φ.
 
 use glam::{DMat3, DQuat, DVec3};
+use serde::{Deserialize, Serialize};
 
 /// The bending/shear coefficients (k₁, k₂, k₃) of the beam law: moments
 /// M_i = −(EI/l₀)(k₁ θ_i + k₂ θ_j), M_j = −(EI/l₀)(k₂ θ_i + k₁ θ_j) and shear
 /// F_j = (EI/(l₀ l)) k₃ (θ_i + θ_j) × n. Balance needs k₃ = k₁ + k₂.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BendingCoefficients {
     pub k1: f64,
     pub k2: f64,
@@ -44,7 +45,7 @@ impl BendingCoefficients {
 }
 
 /// Stiffness constants of one beam, derived once from its section and rest length.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BeamStiffness {
     /// Axial force per unit strain E_b A (N).
     pub axial: f64,
@@ -93,7 +94,7 @@ impl BeamStiffness {
 }
 
 /// How a beam's bending coefficients follow from its rest length.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum CoefficientLaw {
     /// The same coefficients for every length (Euler–Bernoulli, half stiffness).
     Fixed(BendingCoefficients),
@@ -104,7 +105,7 @@ pub enum CoefficientLaw {
 /// What every beam of a solid is made of: the section and the law of its
 /// bending coefficients. A beam of any rest length follows from it, which is
 /// what healing needs (docs/model.md §4).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BeamMaterial {
     /// Young's modulus E_b (Pa).
     pub youngs_modulus: f64,
@@ -145,7 +146,7 @@ impl BeamMaterial {
 }
 
 /// The rest state of a beam, in the body frames of its particles.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BeamRest {
     /// Rest length l₀ (m).
     pub length: f64,

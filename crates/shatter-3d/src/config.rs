@@ -173,6 +173,7 @@ pub struct RunConfig {
     pub quiet_after_contact: bool,
     pub max_time: f64,
     pub neighbour_skin: f64,
+    pub max_memory_gib: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -181,6 +182,8 @@ pub struct OutputConfig {
     pub timeseries_interval: f64,
     pub snapshot_interval: f64,
     pub fragment_interval: f64,
+    pub max_snapshots: u64,
+    pub max_rows: u64,
 }
 
 impl Default for ImpactConfig {
@@ -359,6 +362,19 @@ impl Validate for ImpactConfig {
         non_negative(&mut out, "run.quiet_time", r.quiet_time);
         positive(&mut out, "run.max_time", r.max_time);
         positive(&mut out, "run.neighbour_skin", r.neighbour_skin);
+        // A skin beyond a particle diameter multiplies the candidate pairs
+        // (and the cell-list work) without need.
+        if r.neighbour_skin > self.sample.diameter_large {
+            out.push(Invalid::new(
+                "run.neighbour_skin",
+                r.neighbour_skin,
+                format!(
+                    "a length in (0, sample.diameter_large = {:e}] m",
+                    self.sample.diameter_large
+                ),
+            ));
+        }
+        non_negative(&mut out, "run.max_memory_gib", r.max_memory_gib);
         if out.is_empty() && r.check_time_step {
             let omega = self.fastest_omega();
             let dt_max = 2.0 * std::f64::consts::PI / (omega * r.min_steps_per_period);
@@ -384,6 +400,20 @@ impl Validate for ImpactConfig {
         );
         non_negative(&mut out, "output.snapshot_interval", o.snapshot_interval);
         non_negative(&mut out, "output.fragment_interval", o.fragment_interval);
+        if o.max_snapshots < 2 {
+            out.push(Invalid::new(
+                "output.max_snapshots",
+                o.max_snapshots,
+                "an integer >= 2 (the first and the last state)",
+            ));
+        }
+        if o.max_rows < 1 {
+            out.push(Invalid::new(
+                "output.max_rows",
+                o.max_rows,
+                "an integer >= 1",
+            ));
+        }
         out
     }
 }

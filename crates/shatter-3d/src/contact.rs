@@ -5,6 +5,7 @@
 //! first argument); particle j receives the opposite force and its own torque.
 
 use glam::DVec3;
+use serde::{Deserialize, Serialize};
 
 /// Effective modulus of two elastic bodies.
 ///
@@ -45,7 +46,7 @@ pub fn hertz_energy(overlap: f64, e_star: f64, r_star: f64) -> f64 {
 }
 
 /// Parameters of one contact law (sphere–sphere or sphere–plate).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ContactLaw {
     /// Normal damping rate γ_n (1/s).
     pub normal_damping: f64,
@@ -58,7 +59,7 @@ pub struct ContactLaw {
 }
 
 /// Loads of one contact on particle i, and the power dissipated by it.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ContactLoads {
     /// Force on i (N); j receives −force.
     pub force: DVec3,

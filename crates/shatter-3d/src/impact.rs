@@ -2,6 +2,7 @@
 //! with speed v₀ towards a fixed plate whose surface touches it at t = 0.
 
 use glam::DVec3;
+use serde::{Deserialize, Serialize};
 use shatter_core::breaking::{BreakRule, Thresholds};
 use shatter_core::rng::Streams;
 
@@ -191,6 +192,12 @@ pub fn plate(cfg: &ImpactConfig, point: DVec3) -> Plate {
 }
 
 /// The impact experiment in progress.
+///
+/// Serialisable as a whole: a deserialised `Impact` continues the run step
+/// for step, byte for byte, as the one it was serialised from (checkpoints;
+/// only the wall-clock [`StageTimers`](crate::solid::StageTimers) restart at
+/// zero).
+#[derive(Serialize, Deserialize)]
 pub struct Impact {
     pub solid: Solid,
     pub config: ImpactConfig,

@@ -10,6 +10,7 @@
 
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use shatter_core::breaking::{BreakRule, Thresholds, breaking_index, dominant_mode};
 use shatter_core::cell_list::NeighbourList;
 use shatter_core::events::BreakEvent;
@@ -29,6 +30,7 @@ const SUM_CHUNK: usize = 4096;
 const NO_BEAM: u32 = u32::MAX;
 
 /// The particles: state as structure of arrays.
+#[derive(Serialize, Deserialize)]
 pub struct Particles {
     pub radius: Vec<f64>,
     pub mass: Vec<f64>,
@@ -53,7 +55,7 @@ pub struct Particles {
 }
 
 /// Per-beam output of the load loop.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 struct BeamOut {
     force_j: DVec3,
     moment_i: DVec3,
@@ -61,7 +63,7 @@ struct BeamOut {
 }
 
 /// Per-beam deformation recorded by the load loop (for output and events).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct BeamState {
     pub strain: f64,
     pub theta_i: f64,
@@ -71,6 +73,7 @@ pub struct BeamState {
 
 /// The beams: topology as index pairs, rest state in the particles' body frames.
 /// Beams can be added during a run ([`Solid::add_beam`]).
+#[derive(Serialize, Deserialize)]
 pub struct Beams {
     pub ends: Vec<[u32; 2]>,
     pub rest: Vec<BeamRest>,
@@ -107,7 +110,7 @@ impl Beams {
 }
 
 /// The plate: a rigid plane with its contact law.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Plate {
     pub point: DVec3,
     /// Unit normal pointing into the half-space of the particles.
@@ -118,7 +121,7 @@ pub struct Plate {
 }
 
 /// Everything that does not change during a step.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct StepParams {
     pub dt: f64,
     pub rule: BreakRule,
@@ -130,6 +133,7 @@ pub struct StepParams {
 
 /// Interaction candidates from the neighbour list, with the beam (if any) that
 /// joins each pair.
+#[derive(Serialize, Deserialize)]
 struct Contacts {
     list: NeighbourList,
     /// The beam of each pair if an intact one joins it (or one broke since the
@@ -151,7 +155,7 @@ struct Contacts {
 /// intact beam joins and that are pressed together (overlap > 0 and a
 /// compressive normal force) for the healing time t_h get a new, undeformed
 /// beam.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Healing {
     /// Healing time t_h (s), ≥ 0; `f64::INFINITY` tracks the clocks but never heals.
     pub time: f64,
@@ -165,7 +169,7 @@ pub struct Healing {
 }
 
 /// A beam created by healing.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HealEvent {
     /// The step at whose end the beam was created (1-based, as break events).
     pub step: u64,
@@ -178,6 +182,7 @@ pub struct HealEvent {
 }
 
 /// The healing state of a solid.
+#[derive(Serialize, Deserialize)]
 struct Healer {
     /// Consecutive pressed steps that heal: n_h = max(1, ⌈t_h/Δt⌉); u32::MAX never heals.
     steps: u32,
@@ -203,6 +208,11 @@ pub fn healing_steps(time: f64, dt: f64) -> u32 {
 }
 
 /// The solid and its time step.
+///
+/// Serialisable: its serialised form is the whole state a later step
+/// depends on (a checkpoint), without the wall-clock timers and the scratch
+/// of the sums.
+#[derive(Serialize, Deserialize)]
 pub struct Solid {
     pub particles: Particles,
     pub beams: Beams,
@@ -219,8 +229,12 @@ pub struct Solid {
     /// Neighbour-list rebuilds so far.
     pub rebuilds: u64,
     events: Vec<BreakEvent>,
+    // skip: `chunked_sum*` resize it and overwrite every slot before summing it.
+    #[serde(skip)]
     sum_scratch: Vec<f64>,
     /// Wall time spent in each stage of the step.
+    // skip: wall-clock time, read by no step.
+    #[serde(skip)]
     pub timers: StageTimers,
     /// Particles moved at a prescribed velocity (clamps), ascending; see
     /// [`Solid::set_prescribed`]. Empty in most runs.

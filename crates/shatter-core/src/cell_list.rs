@@ -12,6 +12,7 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// Points per parallel work item of the pair search. Fixed, so that the work
 /// split (and hence the output) does not depend on the thread count.
@@ -22,7 +23,11 @@ const CHUNK: usize = 1024;
 const MAX_CELLS_PER_POINT: usize = 8;
 
 /// Pairs of spheres within interaction range plus a skin.
-#[derive(Clone, Debug, Default)]
+///
+/// Serialisable for checkpoints: the pairs and the reference positions (which
+/// decide the next rebuild) are kept; the binning buffers, rebuilt from
+/// scratch by every [`NeighbourList::build`], are not.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct NeighbourList {
     skin: f64,
     /// Lower corner of the grid (the bounding box of the points at the build).
@@ -31,15 +36,25 @@ pub struct NeighbourList {
     inv_edge: DVec3,
     dims: [usize; 3],
     /// CSR offsets: the points of cell c are `cell_points[cell_start[c]..cell_start[c + 1]]`.
+    // skip: cleared and refilled by `bin` before `find_pairs` reads it, in every build.
+    #[serde(skip)]
     cell_start: Vec<u32>,
     /// Fill cursors of the counting sort.
+    // skip: cleared and refilled by `bin` before it is read, in every build.
+    #[serde(skip)]
     cell_fill: Vec<u32>,
     /// Point indices ordered by cell, ascending within a cell.
+    // skip: resized and every slot written by `bin` before `find_pairs` reads it.
+    #[serde(skip)]
     cell_points: Vec<u32>,
+    // skip: cleared and refilled by `bin` before it is read, in every build.
+    #[serde(skip)]
     point_cell: Vec<u32>,
     /// Positions at the last build, for [`NeighbourList::needs_rebuild`].
     reference: Vec<DVec3>,
     /// Pairs found by each work item, concatenated in order into `pairs`.
+    // skip: `find_pairs` grows it as needed and clears each item before filling it.
+    #[serde(skip)]
     chunk_pairs: Vec<Vec<(u32, u32)>>,
     /// Every pair (i, j), i < j, with |x_i − x_j| < r_i + r_j + skin, sorted
     /// lexicographically.

@@ -88,7 +88,10 @@ type GearItem<'a, V> = (((&'a mut V, &'a mut V), &'a mut V), &'a mut Higher<V>);
 /// With [`Scheme::Verlet`], `v` after `predict` is the half-step velocity
 /// v(t + dt/2) — the one velocity-dependent forces see — and after `correct` it
 /// is v(t + dt).
-#[derive(Clone, Debug)]
+///
+/// Serialised whole, the higher derivatives included, so that a Gear run
+/// resumed from a checkpoint predicts exactly as the uninterrupted one.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Dof<V: Vector> {
     pub x: Vec<V>,
     pub v: Vec<V>,

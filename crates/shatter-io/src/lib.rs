@@ -2,7 +2,9 @@
 //! name key, file and line; the run-directory format; VTK XML writers; LAMMPS
 //! data files for cross-code benchmarks.
 
+pub mod checkpoint;
 pub mod config;
 pub mod lammps;
 pub mod rundir;
+pub mod schema;
 pub mod vtk;

@@ -85,6 +85,20 @@ impl RunDir {
         })
     }
 
+    /// An existing run directory, to continue writing to (`shatter resume`).
+    pub fn open(path: &Path) -> Result<RunDir, RunDirError> {
+        match fs::metadata(path) {
+            Ok(meta) if meta.is_dir() => Ok(RunDir {
+                root: path.to_path_buf(),
+            }),
+            Ok(_) => Err(RunDirError::NotADirectory(path.into())),
+            Err(source) => Err(RunDirError::Io {
+                path: path.to_path_buf(),
+                source,
+            }),
+        }
+    }
+
     /// The directory itself.
     pub fn root(&self) -> &Path {
         &self.root
@@ -280,7 +294,7 @@ impl<'a> From<&'a str> for Field<'a> {
 /// few microseconds).
 #[derive(Debug)]
 pub struct CsvTable {
-    writer: csv::Writer<File>,
+    writer: csv::Writer<Counted>,
     path: PathBuf,
     columns: usize,
     text: String,
@@ -291,17 +305,58 @@ impl CsvTable {
     pub fn create(path: &Path, header: &[&str]) -> io::Result<CsvTable> {
         let file = File::create(path)
             .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
-        let writer = csv::WriterBuilder::new()
-            .terminator(csv::Terminator::Any(b'\n'))
-            .from_writer(file);
-        let mut table = CsvTable {
-            writer,
-            path: path.to_path_buf(),
-            columns: header.len(),
-            text: String::new(),
-        };
+        let mut table = CsvTable::on(file, 0, path, header.len());
         table.write_record(header)?;
         Ok(table)
+    }
+
+    /// Opens an existing table of `columns` columns to append after its first
+    /// `len` bytes (what a checkpoint recorded), dropping anything after them.
+    /// A file shorter than `len` is refused: it is not the table the
+    /// checkpoint saw.
+    pub fn resume(path: &Path, columns: usize, len: u64) -> io::Result<CsvTable> {
+        let with_path = |e: io::Error| io::Error::new(e.kind(), format!("{}: {e}", path.display()));
+        let file = OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(with_path)?;
+        let found = file.metadata().map_err(with_path)?.len();
+        if found < len {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!(
+                    "{}: {found} bytes, but the checkpoint recorded {len}; the run directory was changed after the checkpoint",
+                    path.display()
+                ),
+            ));
+        }
+        file.set_len(len).map_err(with_path)?;
+        let mut file = file;
+        io::Seek::seek(&mut file, io::SeekFrom::Start(len)).map_err(with_path)?;
+        Ok(CsvTable::on(file, len, path, columns))
+    }
+
+    fn on(file: File, written: u64, path: &Path, columns: usize) -> CsvTable {
+        let writer = csv::WriterBuilder::new()
+            .terminator(csv::Terminator::Any(b'\n'))
+            .from_writer(Counted { file, written });
+        CsvTable {
+            writer,
+            path: path.to_path_buf(),
+            columns,
+            text: String::new(),
+        }
+    }
+
+    /// Bytes handed to the operating system so far, the header included
+    /// (rows are, one by one).
+    pub fn len(&self) -> u64 {
+        self.writer.get_ref().written
+    }
+
+    /// Whether not even a header was written.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
     }
 
     /// Path of the table.
@@ -313,23 +368,30 @@ impl CsvTable {
     pub fn row(&mut self, fields: &[Field]) -> io::Result<()> {
         self.check_len(fields.len())?;
         for field in fields {
-            self.text.clear();
-            match *field {
-                Field::F64(x) => format_f64(x, &mut self.text),
-                Field::I64(x) => {
-                    let _ = write!(self.text, "{x}");
-                }
-                Field::U64(x) => {
-                    let _ = write!(self.text, "{x}");
-                }
-                Field::Bool(x) => {
-                    let _ = write!(self.text, "{x}");
-                }
-                Field::Str(x) => self.text.push_str(x),
-            }
-            self.writer.write_field(&self.text)?;
+            self.field(*field)?;
         }
         self.end_row()
+    }
+
+    /// Appends one value to the row being written (see [`CsvTable::end_row`]);
+    /// for row types whose length is fixed by the header.
+    pub fn field(&mut self, field: Field<'_>) -> io::Result<()> {
+        self.text.clear();
+        match field {
+            Field::F64(x) => format_f64(x, &mut self.text),
+            Field::I64(x) => {
+                let _ = write!(self.text, "{x}");
+            }
+            Field::U64(x) => {
+                let _ = write!(self.text, "{x}");
+            }
+            Field::Bool(x) => {
+                let _ = write!(self.text, "{x}");
+            }
+            Field::Str(x) => self.text.push_str(x),
+        }
+        self.writer.write_field(&self.text)?;
+        Ok(())
     }
 
     /// Appends one row of already formatted fields and flushes it.
@@ -354,7 +416,7 @@ impl CsvTable {
     /// Flushes and syncs the table to disk at the end of a run.
     pub fn finish(mut self) -> io::Result<()> {
         self.writer.flush()?;
-        self.writer.get_ref().sync_all()
+        self.writer.get_ref().file.sync_all()
     }
 
     /// Checked before writing, so a bad row never leaves half a line behind.
@@ -372,8 +434,28 @@ impl CsvTable {
         ))
     }
 
-    fn end_row(&mut self) -> io::Result<()> {
+    /// Ends the row of [`CsvTable::field`] calls and flushes it.
+    pub fn end_row(&mut self) -> io::Result<()> {
         self.writer.write_record(None::<&[u8]>)?;
         self.writer.flush()
+    }
+}
+
+/// A file that counts the bytes written to it.
+#[derive(Debug)]
+struct Counted {
+    file: File,
+    written: u64,
+}
+
+impl io::Write for Counted {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let n = self.file.write(buf)?;
+        self.written += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.file.flush()
     }
 }

@@ -517,6 +517,22 @@ impl PvdSeries {
         Ok(series)
     }
 
+    /// Continues a series at `path` with the `entries` it had (a
+    /// checkpoint's record), and writes it.
+    pub fn resume(path: impl Into<PathBuf>, entries: Vec<(f64, String)>) -> io::Result<Self> {
+        let series = Self {
+            path: path.into(),
+            entries,
+        };
+        series.write()?;
+        Ok(series)
+    }
+
+    /// The snapshots recorded: time and file.
+    pub fn entries(&self) -> &[(f64, String)] {
+        &self.entries
+    }
+
     /// Records a snapshot at simulation time `time`. `file` is relative to the
     /// directory of the `.pvd` (written with `/` separators, as ParaView expects
     /// on every platform); the snapshot file should already be written.

@@ -18,7 +18,8 @@ use shatter_3d::packing::fibonacci_directions;
 use shatter_io::config::to_resolved_toml;
 use shatter_io::rundir::{CsvTable, Field, RunDir, write_atomic, write_json};
 
-use crate::impact_run::{build_impact, default_out, load_config};
+use crate::driver::default_out;
+use crate::impact_run::{build_impact, load_config};
 use crate::progress::Progress;
 use crate::{Failure, RunArgs, thread_pool};
 

@@ -14,7 +14,7 @@ use shatter_fbm::{Avalanche, Sharing, Thresholds, els, lls, sort_thresholds};
 use shatter_io::rundir::{CsvTable, Field, RunDir, write_atomic, write_json};
 
 use crate::Failure;
-use crate::impact_run::default_out;
+use crate::driver::default_out;
 
 pub const AVALANCHES_HEADER: &[&str] = &["index", "size", "load", "intact"];
 pub const CONSTITUTIVE_HEADER: &[&str] = &[

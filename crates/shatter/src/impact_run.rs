@@ -1,25 +1,27 @@
 //! `shatter impact`: one impact run written to a run directory
 //! (docs/architecture.md, data flow; README, run-directory format).
 
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::path::Path;
 
 use glam::DVec3;
-use serde_json::json;
+use serde::{Deserialize, Serialize};
 use shatter_3d::bonds::bond_pairs;
 use shatter_3d::cache::{cached_packing, default_cache_dir};
 use shatter_3d::config::{BREAKING_PRESETS, DEFAULT_TOML, ImpactConfig};
 use shatter_3d::fragments::splash_angle;
 use shatter_3d::impact::{Impact, StopReason, packing_params};
 use shatter_analysis::mean_mass::moment_ratio;
-use shatter_core::events::BreakEvent;
-use shatter_io::config::{ConfigSource, Preset, load, to_resolved_toml};
-use shatter_io::rundir::{CsvTable, Field, RunDir, write_atomic, write_json};
+use shatter_io::config::{ConfigSource, Preset, load};
+use shatter_io::rundir::RunDir;
+use shatter_io::schema::{
+    BreakRow, FragmentHistoryRow, FragmentRow, HealRow, ImpactSummary, ImpactTimeseriesRow,
+    ParticleRow, RowWriter,
+};
 use shatter_io::vtk::{Encoding, PvdSeries, write_lines, write_spheres};
 
-use crate::progress::Progress;
-use crate::{Failure, RunArgs, interrupt_flag, thread_pool};
+use crate::driver::{Experiment, RunRecord, Tables};
+use crate::limits::{Estimate, count_of, memory_of};
+use crate::{Failure, RunArgs};
 
 /// The defaults of the impact experiment.
 pub const SOURCE: ConfigSource<'static> = ConfigSource {
@@ -39,81 +41,6 @@ const fn preset(k: usize) -> Preset<'static> {
     }
 }
 
-pub const BREAKS_HEADER: &[&str] = &[
-    "step", "time", "beam", "i", "j", "x", "y", "z", "strain", "theta_i", "theta_j", "mode",
-    "energy",
-];
-pub const TIMESERIES_HEADER: &[&str] = &[
-    "step",
-    "time",
-    "damage",
-    "broken_beams",
-    "kinetic_energy",
-    "elastic_energy",
-    "dissipated_energy",
-    "released_energy",
-    "plate_force",
-    "cm_velocity_z",
-    "compression",
-    "damage_initial",
-    "beams",
-    "healed_beams",
-];
-/// The final state of every particle: position, radius and fragment (the
-/// rank of `fragments.csv`), e.g. for `shatter render-scan`.
-pub const PARTICLES_HEADER: &[&str] = &["particle", "x", "y", "z", "radius", "fragment"];
-/// Healed beams (docs/model.md §4): the step and time at whose end the beam was
-/// created, its two particles and its index among all beams.
-pub const HEALS_HEADER: &[&str] = &["step", "time", "i", "j", "beam"];
-pub const FRAGMENT_HISTORY_HEADER: &[&str] = &[
-    "step",
-    "time",
-    "damage",
-    "fragments",
-    "single_particle_fragments",
-    "m_max_over_m_tot",
-    "m_second_over_m_tot",
-    "mean_mass_over_m_tot",
-];
-pub const FRAGMENTS_HEADER: &[&str] = &[
-    "fragment",
-    "particles",
-    "mass",
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "inertia_1",
-    "inertia_2",
-    "inertia_3",
-    "direction_x",
-    "direction_y",
-    "direction_z",
-    "splash_angle_deg",
-];
-
-/// The columns of `BREAKS_HEADER` for one break event (docs/model.md §1.2), shared
-/// by every experiment's `breaks.csv`.
-pub fn break_fields(e: &BreakEvent) -> [Field<'static>; 13] {
-    [
-        Field::U64(e.step),
-        Field::F64(e.time),
-        Field::U64(e.beam.into()),
-        Field::U64(e.i.into()),
-        Field::U64(e.j.into()),
-        Field::F64(e.midpoint[0]),
-        Field::F64(e.midpoint[1]),
-        Field::F64(e.midpoint[2]),
-        Field::F64(e.strain),
-        Field::F64(e.theta_i),
-        Field::F64(e.theta_j),
-        Field::Str(e.mode.as_str()),
-        Field::F64(e.energy),
-    ]
-}
-
 /// The sample moves towards the plate along −z (docs/model.md §3.4).
 const IMPACT_DIRECTION: DVec3 = DVec3::NEG_Z;
 
@@ -125,43 +52,6 @@ pub fn load_config(args: &RunArgs) -> Result<ImpactConfig, Failure> {
             messages: e.messages(),
         }
     })
-}
-
-/// `runs/<experiment>-<UTC time>`, with a suffix if that exists already.
-pub fn default_out(experiment: &str) -> PathBuf {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs())
-        .unwrap_or(0);
-    let (days, rem) = (secs / 86400, secs % 86400);
-    let (y, m, d) = civil_from_days(days as i64);
-    let stamp = format!(
-        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
-        rem / 3600,
-        rem % 3600 / 60,
-        rem % 60
-    );
-    let base = PathBuf::from("runs").join(format!("{experiment}-{stamp}"));
-    let mut path = base.clone();
-    let mut k = 1;
-    while path.exists() {
-        path = PathBuf::from(format!("{}-{k}", base.display()));
-        k += 1;
-    }
-    path
-}
-
-/// Gregorian date of a day count since 1970-01-01 (H. Hinnant's algorithm).
-fn civil_from_days(z: i64) -> (i64, u32, u32) {
-    let z = z + 719468;
-    let era = z.div_euclid(146097);
-    let doe = z - era * 146097;
-    let yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    (yoe + era * 400 + i64::from(m <= 2), m, d)
 }
 
 /// Builds the sample of a config: the packing (from the cache when allowed)
@@ -179,20 +69,7 @@ pub fn build_impact(cfg: &ImpactConfig) -> Impact {
 }
 
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
-    let cfg = load_config(args)?;
-    let pool = thread_pool(args.threads)?;
-    let out = args.out.clone().unwrap_or_else(|| default_out("impact"));
-    let dir = RunDir::create(&out, args.force).map_err(|e| Failure::input(e.to_string()))?;
-    let interrupted = interrupt_flag();
-    let threads = pool.current_num_threads();
-    let summary = pool.install(|| execute(&cfg, &dir, args.quiet, threads, &interrupted))?;
-    if !args.quiet {
-        print_summary(&summary, dir.root());
-    }
-    if interrupted.load(Ordering::SeqCst) {
-        return Err(crate::interrupted(&summary, dir.root()));
-    }
-    Ok(())
+    crate::driver::run::<ImpactRun>(args)
 }
 
 /// Largest plate overlap over the particle radius that a run may reach
@@ -211,368 +88,428 @@ fn plate_overlap_warning(ratio: f64, cfg: &ImpactConfig) -> Option<String> {
     })
 }
 
-fn print_summary(s: &serde_json::Value, dir: &Path) {
-    println!(
-        "impact finished ({}) after {} steps, t = {:.3e} s",
-        s["stop_reason"].as_str().unwrap_or("?"),
-        s["steps"],
-        s["time"].as_f64().unwrap_or(0.0)
-    );
-    println!("  particles            {}", s["particles"]);
-    println!(
-        "  beams                {} (mean coordination {:.2})",
-        s["beams"],
-        s["coordination"].as_f64().unwrap_or(0.0)
-    );
-    println!("  fragments            {}", s["fragments"]);
-    if s["healed_beams"].as_u64().unwrap_or(0) > 0 {
-        println!(
-            "  healed beams         {} (damage over the initial beams {:.4})",
-            s["healed_beams"],
-            s["damage_initial"].as_f64().unwrap_or(0.0)
-        );
+/// The impact experiment as the driver runs it.
+#[derive(Serialize, Deserialize)]
+pub struct ImpactRun {
+    impact: Impact,
+    series_every: u64,
+    snapshot_every: u64,
+    fragment_every: u64,
+}
+
+/// The tables an impact appends to.
+pub struct ImpactTables {
+    breaks: RowWriter<BreakRow>,
+    heals: RowWriter<HealRow>,
+    series: RowWriter<ImpactTimeseriesRow>,
+    history: RowWriter<FragmentHistoryRow>,
+}
+
+impl Tables for ImpactTables {
+    fn create(dir: &Path) -> std::io::Result<Self> {
+        Ok(ImpactTables {
+            breaks: RowWriter::create(dir)?,
+            heals: RowWriter::create(dir)?,
+            series: RowWriter::create(dir)?,
+            history: RowWriter::create(dir)?,
+        })
     }
-    // The flattening describes a sample that stayed mostly whole; the
-    // largest fragment of a shattered one is a piece (docs/model.md §4).
-    if s["m_max_over_m_tot"].as_f64().unwrap_or(0.0) >= 0.5 {
-        println!(
-            "  flattening           {:.4} (1 − H/H₀ of the largest fragment along the impact axis)",
-            s["flattening"].as_f64().unwrap_or(0.0)
-        );
+
+    fn resume(dir: &Path, lens: &[u64]) -> std::io::Result<Self> {
+        let [breaks, heals, series, history] = lens else {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                "the checkpoint records the lengths of another set of tables",
+            ));
+        };
+        Ok(ImpactTables {
+            breaks: RowWriter::resume(dir, *breaks)?,
+            heals: RowWriter::resume(dir, *heals)?,
+            series: RowWriter::resume(dir, *series)?,
+            history: RowWriter::resume(dir, *history)?,
+        })
     }
-    println!(
-        "  max plate overlap    {:.3} r (largest ξ/r_i; the limit is {PLATE_OVERLAP_LIMIT})",
-        s["max_plate_overlap_over_radius"].as_f64().unwrap_or(0.0)
-    );
-    println!(
-        "  M_max/M_tot          {:.4}",
-        s["m_max_over_m_tot"].as_f64().unwrap_or(0.0)
-    );
-    println!(
-        "  final damage         {:.5} ({} broken beams)",
-        s["damage"].as_f64().unwrap_or(0.0),
-        s["broken_beams"]
-    );
-    println!(
-        "  wall time            {:.1} s ({:.0} steps/s)",
-        s["wall_seconds"].as_f64().unwrap_or(0.0),
-        s["steps_per_second"].as_f64().unwrap_or(0.0)
-    );
-    println!("  run directory        {}", dir.display());
+
+    fn lens(&self) -> Vec<u64> {
+        vec![
+            self.breaks.len(),
+            self.heals.len(),
+            self.series.len(),
+            self.history.len(),
+        ]
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.breaks.flush()?;
+        self.heals.flush()?;
+        self.series.flush()?;
+        self.history.flush()
+    }
 }
 
-/// Writes one VTK snapshot pair and records it in the series.
-fn snapshot(
-    impact: &Impact,
-    vtk_dir: &Path,
-    index: usize,
-    particles_pvd: &mut PvdSeries,
-    beams_pvd: &mut PvdSeries,
-) -> Result<(), Failure> {
-    let p = &impact.solid.particles;
-    let centres: Vec<[f64; 3]> = p.translation.x.iter().map(|x| x.to_array()).collect();
-    let velocities: Vec<[f64; 3]> = p.translation.v.iter().map(|v| v.to_array()).collect();
-    let (ids, _) = impact.fragments();
-    let ids: Vec<i32> = ids.iter().map(|&f| f as i32).collect();
-    let name = format!("particles_{index:06}.vtu");
-    write_spheres(
-        &vtk_dir.join(&name),
-        &centres,
-        &p.radius,
-        &velocities,
-        &ids,
-        Encoding::Base64,
-    )
-    .map_err(|e| Failure::run(format!("writing {name}: {e}")))?;
-    particles_pvd.add(impact.solid.time, &name)?;
-    let b = &impact.solid.beams;
-    let lines: Vec<(u32, u32)> = b.ends.iter().map(|e| (e[0], e[1])).collect();
-    let strain: Vec<f64> = b.state.iter().map(|s| s.strain).collect();
-    let intact: Vec<i32> = b.intact.iter().map(|&ok| i32::from(ok)).collect();
-    let name = format!("beams_{index:06}.vtu");
-    write_lines(
-        &vtk_dir.join(&name),
-        &centres,
-        &lines,
-        &[("strain", &strain)],
-        &[("intact", &intact)],
-        Encoding::Base64,
-    )
-    .map_err(|e| Failure::run(format!("writing {name}: {e}")))?;
-    beams_pvd.add(impact.solid.time, &name)?;
-    Ok(())
-}
-
-/// One row of `fragment_history.csv`: the fragments of the present state.
-fn fragment_history_row(impact: &Impact, table: &mut CsvTable) -> Result<(), Failure> {
-    let (_, fragments) = impact.fragments();
-    let total = impact.solid.total_mass();
-    let masses: Vec<f64> = fragments.iter().map(|f| f.mass).collect();
-    table.row(&[
-        Field::U64(impact.solid.step),
-        Field::F64(impact.solid.time),
-        Field::F64(impact.damage()),
-        Field::U64(fragments.len() as u64),
-        Field::U64(fragments.iter().filter(|f| f.particles == 1).count() as u64),
-        Field::F64(masses.first().map_or(0.0, |m| m / total)),
-        Field::F64(masses.get(1).map_or(0.0, |m| m / total)),
-        Field::F64(moment_ratio(&masses) / total),
-    ])?;
-    Ok(())
-}
-
-fn timeseries_row(impact: &mut Impact, table: &mut CsvTable) -> Result<(), Failure> {
-    let kinetic = impact.solid.kinetic_energy();
-    let elastic = impact.solid.elastic_energy();
-    let force = impact.solid.plate_force();
-    table.row(&[
-        Field::U64(impact.solid.step),
-        Field::F64(impact.solid.time),
-        Field::F64(impact.damage()),
-        Field::U64(impact.solid.beams.broken() as u64),
-        Field::F64(kinetic),
-        Field::F64(elastic),
-        Field::F64(impact.solid.dissipated),
-        Field::F64(impact.solid.released),
-        Field::F64(force),
-        Field::F64(impact.cm_velocity),
-        Field::F64(impact.max_compression),
-        Field::F64(impact.damage_initial()),
-        Field::U64(impact.solid.beams.len() as u64),
-        Field::U64(impact.solid.healed() as u64),
-    ])?;
-    impact
-        .check_energy(kinetic, elastic)
-        .map_err(|e| Failure::run(e.to_string()))
-}
-
-/// Runs the experiment into `dir` and returns the summary.
-pub fn execute(
-    cfg: &ImpactConfig,
-    dir: &RunDir,
-    quiet: bool,
-    threads: usize,
-    interrupted: &AtomicBool,
-) -> Result<serde_json::Value, Failure> {
-    let started = Instant::now();
-    let version = env!("CARGO_PKG_VERSION");
-    let resolved = format!(
-        "# shatter {version}: the fully resolved config of this run (load it with --config)\n{}",
-        to_resolved_toml(cfg)
-    );
-    write_atomic(&dir.path("config.toml"), resolved.as_bytes())?;
-
-    let mut impact = build_impact(cfg);
-    let built = started.elapsed().as_secs_f64();
-    let dt = cfg.run.dt;
-    let series_every = ((cfg.output.timeseries_interval / dt).round() as u64).max(1);
-    let snapshot_every = if cfg.output.snapshot_interval > 0.0 {
-        ((cfg.output.snapshot_interval / dt).round() as u64).max(1)
+/// Steps of a cadence of `interval` seconds; `u64::MAX` (never) for 0.
+pub fn every(interval: f64, dt: f64) -> u64 {
+    if interval > 0.0 {
+        ((interval / dt).round() as u64).max(1)
     } else {
         u64::MAX
-    };
+    }
+}
 
-    let mut breaks = CsvTable::create(&dir.path("breaks.csv"), BREAKS_HEADER)?;
-    let mut heals = CsvTable::create(&dir.path("heals.csv"), HEALS_HEADER)?;
-    let mut series = CsvTable::create(&dir.path("timeseries.csv"), TIMESERIES_HEADER)?;
-    let vtk_dir = dir.subdir("vtk")?;
-    let mut particles_pvd = PvdSeries::new(vtk_dir.join("particles.pvd"))?;
-    let mut beams_pvd = PvdSeries::new(vtk_dir.join("beams.pvd"))?;
-    let mut snapshots = 0;
-    snapshot(
-        &impact,
-        &vtk_dir,
-        snapshots,
-        &mut particles_pvd,
-        &mut beams_pvd,
-    )?;
-    snapshots += 1;
-    timeseries_row(&mut impact, &mut series)?;
+impl ImpactRun {
+    /// One row of `fragment_history.csv`: the fragments of the present state.
+    fn fragment_history_row(&self, tables: &mut ImpactTables) -> Result<(), Failure> {
+        let impact = &self.impact;
+        let (_, fragments) = impact.fragments();
+        let total = impact.solid.total_mass();
+        let masses: Vec<f64> = fragments.iter().map(|f| f.mass).collect();
+        tables.history.write(&FragmentHistoryRow {
+            step: impact.solid.step,
+            time: impact.solid.time,
+            damage: impact.damage(),
+            fragments: fragments.len() as u64,
+            single_particle_fragments: fragments.iter().filter(|f| f.particles == 1).count() as u64,
+            m_max_over_m_tot: masses.first().map_or(0.0, |m| m / total),
+            m_second_over_m_tot: masses.get(1).map_or(0.0, |m| m / total),
+            mean_mass_over_m_tot: moment_ratio(&masses) / total,
+        })?;
+        Ok(())
+    }
+}
 
-    let fragment_every = if cfg.output.fragment_interval > 0.0 {
-        ((cfg.output.fragment_interval / dt).round() as u64).max(1)
-    } else {
-        u64::MAX
-    };
-    let mut history = CsvTable::create(&dir.path("fragment_history.csv"), FRAGMENT_HISTORY_HEADER)?;
-    if fragment_every != u64::MAX {
-        fragment_history_row(&impact, &mut history)?;
+impl Experiment for ImpactRun {
+    const NAME: &'static str = "impact";
+    const SERIES: &'static [&'static str] = &["particles", "beams"];
+    type Config = ImpactConfig;
+    type Tables = ImpactTables;
+    type Summary = ImpactSummary;
+
+    fn source() -> &'static ConfigSource<'static> {
+        &SOURCE
     }
 
-    let progress = Progress::new(quiet, cfg.run.max_time, "impact");
-    let loop_start = Instant::now();
-    let mut stop = None;
-    let mut last_row = 0;
-    while stop.is_none() {
-        if interrupted.load(Ordering::Relaxed) {
-            break;
-        }
-        impact.step().map_err(|e| Failure::run(e.to_string()))?;
-        for e in impact.solid.events() {
-            breaks.row(&break_fields(e))?;
-        }
-        for h in impact.solid.heal_events() {
-            heals.row(&[
-                Field::U64(h.step),
-                Field::F64(h.time),
-                Field::U64(h.i.into()),
-                Field::U64(h.j.into()),
-                Field::U64(h.beam.into()),
-            ])?;
-        }
-        let step = impact.solid.step;
-        stop = impact.stop_reason();
-        if step.is_multiple_of(series_every) || stop.is_some() {
-            timeseries_row(&mut impact, &mut series)?;
-            last_row = step;
-        }
-        if step.is_multiple_of(fragment_every) || (stop.is_some() && fragment_every != u64::MAX) {
-            fragment_history_row(&impact, &mut history)?;
-        }
-        if step.is_multiple_of(snapshot_every) && stop.is_none() {
-            snapshot(
-                &impact,
-                &vtk_dir,
-                snapshots,
-                &mut particles_pvd,
-                &mut beams_pvd,
-            )?;
-            snapshots += 1;
-        }
-        if step.is_multiple_of(200) {
-            progress.update(impact.solid.time, step, impact.damage());
+    /// N = φ (R/r̄)³ particles of mean radius r̄ = (d_large + d_small)/4.
+    fn estimate(cfg: &ImpactConfig) -> Estimate {
+        let s = &cfg.sample;
+        let mean_radius = 0.25 * (s.diameter_large + s.diameter_small);
+        let particles = s.packing_fraction * (s.radius / mean_radius).powi(3);
+        let (max_time, o) = (cfg.run.max_time, &cfg.output);
+        Estimate {
+            bodies_name: "particles",
+            bodies: particles,
+            memory_bytes: memory_of(particles),
+            snapshots: count_of(max_time, o.snapshot_interval).max(1.0) + 1.0,
+            // base64 VTK: ~80 B per sphere, ~40 B per beam, 6 beams per sphere
+            snapshot_bytes: 320.0 * particles,
+            rows: count_of(max_time, o.timeseries_interval)
+                + count_of(max_time, o.fragment_interval),
+            max_memory_gib: cfg.run.max_memory_gib,
+            max_snapshots: o.max_snapshots,
+            max_rows: o.max_rows,
         }
     }
-    progress.finish();
-    if last_row != impact.solid.step {
-        timeseries_row(&mut impact, &mut series)?;
-    }
-    snapshot(
-        &impact,
-        &vtk_dir,
-        snapshots,
-        &mut particles_pvd,
-        &mut beams_pvd,
-    )?;
-    breaks.flush()?;
-    heals.flush()?;
-    series.flush()?;
-    history.flush()?;
-    let loop_seconds = loop_start.elapsed().as_secs_f64();
 
-    let (fragment_of, fragments) = impact.fragments();
-    let mut table = CsvTable::create(&dir.path("fragments.csv"), FRAGMENTS_HEADER)?;
-    for f in &fragments {
-        let direction = f.velocity.normalize_or(DVec3::splat(f64::NAN));
-        let angle = splash_angle(f.velocity, IMPACT_DIRECTION).to_degrees();
-        table.row(&[
-            Field::U64(f.id.into()),
-            Field::U64(f.particles.into()),
-            Field::F64(f.mass),
-            Field::F64(f.centre.x),
-            Field::F64(f.centre.y),
-            Field::F64(f.centre.z),
-            Field::F64(f.velocity.x),
-            Field::F64(f.velocity.y),
-            Field::F64(f.velocity.z),
-            Field::F64(f.principal_moments[0]),
-            Field::F64(f.principal_moments[1]),
-            Field::F64(f.principal_moments[2]),
-            Field::F64(direction.x),
-            Field::F64(direction.y),
-            Field::F64(direction.z),
-            Field::F64(angle),
-        ])?;
+    fn build(cfg: &ImpactConfig) -> Result<Self, Failure> {
+        let dt = cfg.run.dt;
+        Ok(ImpactRun {
+            impact: build_impact(cfg),
+            series_every: ((cfg.output.timeseries_interval / dt).round() as u64).max(1),
+            snapshot_every: every(cfg.output.snapshot_interval, dt),
+            fragment_every: every(cfg.output.fragment_interval, dt),
+        })
     }
-    table.flush()?;
-    let mut particles = CsvTable::create(&dir.path("particles.csv"), PARTICLES_HEADER)?;
-    let p = &impact.solid.particles;
-    for (i, (x, f)) in p.translation.x.iter().zip(&fragment_of).enumerate() {
-        particles.row(&[
-            Field::U64(i as u64),
-            Field::F64(x.x),
-            Field::F64(x.y),
-            Field::F64(x.z),
-            Field::F64(p.radius[i]),
-            Field::U64((*f).into()),
-        ])?;
-    }
-    particles.flush()?;
 
-    let total_mass = impact.solid.total_mass();
-    let m_max = fragments.first().map_or(0.0, |f| f.mass);
-    let m_second = fragments.get(1).map_or(0.0, |f| f.mass);
-    let mean_mass = moment_ratio(&fragments.iter().map(|f| f.mass).collect::<Vec<_>>());
-    let kinetic = impact.solid.kinetic_energy();
-    let elastic = impact.solid.elastic_energy();
-    let steps = impact.solid.step;
-    let stop_reason = if interrupted.load(Ordering::Relaxed) {
-        "interrupted"
-    } else {
-        stop.map_or("interrupted", StopReason::as_str)
-    };
-    let mut warnings: Vec<String> = Vec::new();
-    if let Some(w) = plate_overlap_warning(impact.max_plate_overlap_over_radius, cfg) {
-        eprintln!("warning: {w}");
-        warnings.push(w);
+    fn step(&mut self) -> Result<(), Failure> {
+        self.impact.step().map_err(|e| Failure::run(e.to_string()))
     }
-    // Permanent deformation: the largest fragment's height along the impact
-    // axis after the run, over 2R and over the sample's height at t = 0.
-    let height = impact.fragment_height(&fragment_of, 0);
-    let flattening = 1.0 - height / impact.initial_height;
-    let summary = json!({
-        "shatter_version": version,
-        "shatter_commit": env!("SHATTER_COMMIT"),
-        "radius": cfg.sample.radius,
-        "velocity": cfg.impact.velocity,
-        "experiment": "impact",
-        "seed": cfg.seed,
-        "stop_reason": stop_reason,
-        "steps": steps,
-        "time": impact.solid.time,
-        "dt": dt,
-        "particles": impact.solid.len(),
-        "beams": impact.solid.beams.len(),
-        "broken_beams": impact.solid.beams.broken(),
-        "initial_beams": impact.solid.initial_beams(),
-        "healed_beams": impact.solid.healed(),
-        "damage": impact.damage(),
-        "damage_initial": impact.damage_initial(),
-        "height_over_diameter": height / (2.0 * cfg.sample.radius),
-        "flattening": flattening,
-        "coordination": impact.coordination,
-        "first_break_step": impact.first_break(),
-        "fragments": fragments.len(),
-        "single_particle_fragments": fragments.iter().filter(|f| f.particles == 1).count(),
-        "total_mass": total_mass,
-        "m_max": m_max,
-        "m_max_over_m_tot": m_max / total_mass,
-        "m_second": m_second,
-        "m_second_over_m_tot": m_second / total_mass,
-        "mean_mass": mean_mass,
-        "mean_mass_over_m_tot": mean_mass / total_mass,
-        "initial_kinetic_energy": impact.initial_energy,
-        "kinetic_energy": kinetic,
-        "elastic_energy": elastic,
-        "dissipated_energy": impact.solid.dissipated,
-        "released_energy": impact.solid.released,
-        "max_plate_force": impact.max_plate_force,
-        "max_plate_overlap_over_radius": impact.max_plate_overlap_over_radius,
-        "warnings": warnings,
-        "max_compression": impact.max_compression,
-        "last_contact_time": impact.last_contact_time,
-        "neighbour_rebuilds": impact.solid.rebuilds,
-        "snapshots": snapshots + 1,
-        "threads": threads,
-        "build_seconds": built,
-        "wall_seconds": started.elapsed().as_secs_f64(),
-        "steps_per_second": steps as f64 / loop_seconds.max(1e-9),
-        "citations": [
-            "F. Kun, H. J. Herrmann, Phys. Rev. B 59, 2623 (1999)",
-            "H. A. Carmona, F. K. Wittel, F. Kun, H. J. Herrmann, Phys. Rev. E 77, 051302 (2008)",
-            "G. Timár, PhD thesis, University of Debrecen (2012)"
-        ],
-    });
-    write_json(&dir.path("summary.json"), &summary)?;
-    Ok(summary)
+
+    fn stop_reason(&self) -> Option<&'static str> {
+        self.impact.stop_reason().map(StopReason::as_str)
+    }
+
+    fn steps(&self) -> u64 {
+        self.impact.solid.step
+    }
+
+    fn time(&self) -> f64 {
+        self.impact.solid.time
+    }
+
+    fn dt(&self) -> f64 {
+        self.impact.config.run.dt
+    }
+
+    fn max_time(&self) -> f64 {
+        self.impact.config.run.max_time
+    }
+
+    fn damage(&self) -> f64 {
+        self.impact.damage()
+    }
+
+    fn series_every(&self) -> u64 {
+        self.series_every
+    }
+
+    fn snapshot_every(&self) -> u64 {
+        self.snapshot_every
+    }
+
+    fn initial_rows(&mut self, tables: &mut ImpactTables) -> Result<(), Failure> {
+        if self.fragment_every != u64::MAX {
+            self.fragment_history_row(tables)?;
+        }
+        Ok(())
+    }
+
+    fn record(
+        &mut self,
+        tables: &mut ImpactTables,
+        _dir: &RunDir,
+        stopping: bool,
+    ) -> Result<(), Failure> {
+        for e in self.impact.solid.events() {
+            tables.breaks.write(&BreakRow::of(e))?;
+        }
+        for h in self.impact.solid.heal_events() {
+            tables.heals.write(&HealRow {
+                step: h.step,
+                time: h.time,
+                i: h.i,
+                j: h.j,
+                beam: h.beam,
+            })?;
+        }
+        let step = self.impact.solid.step;
+        if self.fragment_every != u64::MAX && (step.is_multiple_of(self.fragment_every) || stopping)
+        {
+            self.fragment_history_row(tables)?;
+        }
+        Ok(())
+    }
+
+    fn series_row(&mut self, tables: &mut ImpactTables) -> Result<(), Failure> {
+        let impact = &mut self.impact;
+        let kinetic = impact.solid.kinetic_energy();
+        let elastic = impact.solid.elastic_energy();
+        tables.series.write(&ImpactTimeseriesRow {
+            step: impact.solid.step,
+            time: impact.solid.time,
+            damage: impact.damage(),
+            broken_beams: impact.solid.beams.broken() as u64,
+            kinetic_energy: kinetic,
+            elastic_energy: elastic,
+            dissipated_energy: impact.solid.dissipated,
+            released_energy: impact.solid.released,
+            plate_force: impact.solid.plate_force(),
+            cm_velocity_z: impact.cm_velocity,
+            compression: impact.max_compression,
+            damage_initial: impact.damage_initial(),
+            beams: impact.solid.beams.len() as u64,
+            healed_beams: impact.solid.healed() as u64,
+        })?;
+        impact
+            .check_energy(kinetic, elastic)
+            .map_err(|e| Failure::run(e.to_string()))
+    }
+
+    fn snapshot(
+        &self,
+        vtk_dir: &Path,
+        index: usize,
+        series: &mut [PvdSeries],
+    ) -> Result<(), Failure> {
+        let impact = &self.impact;
+        let p = &impact.solid.particles;
+        let centres: Vec<[f64; 3]> = p.translation.x.iter().map(|x| x.to_array()).collect();
+        let velocities: Vec<[f64; 3]> = p.translation.v.iter().map(|v| v.to_array()).collect();
+        let (ids, _) = impact.fragments();
+        let ids: Vec<i32> = ids.iter().map(|&f| f as i32).collect();
+        let name = format!("particles_{index:06}.vtu");
+        write_spheres(
+            &vtk_dir.join(&name),
+            &centres,
+            &p.radius,
+            &velocities,
+            &ids,
+            Encoding::Base64,
+        )
+        .map_err(|e| Failure::run(format!("writing {name}: {e}")))?;
+        series[0].add(impact.solid.time, &name)?;
+        let b = &impact.solid.beams;
+        let lines: Vec<(u32, u32)> = b.ends.iter().map(|e| (e[0], e[1])).collect();
+        let strain: Vec<f64> = b.state.iter().map(|s| s.strain).collect();
+        let intact: Vec<i32> = b.intact.iter().map(|&ok| i32::from(ok)).collect();
+        let name = format!("beams_{index:06}.vtu");
+        write_lines(
+            &vtk_dir.join(&name),
+            &centres,
+            &lines,
+            &[("strain", &strain)],
+            &[("intact", &intact)],
+            Encoding::Base64,
+        )
+        .map_err(|e| Failure::run(format!("writing {name}: {e}")))?;
+        series[1].add(impact.solid.time, &name)?;
+        Ok(())
+    }
+
+    fn finish(
+        &mut self,
+        tables: ImpactTables,
+        dir: &RunDir,
+        run: &RunRecord,
+    ) -> Result<ImpactSummary, Failure> {
+        tables.breaks.finish()?;
+        tables.heals.finish()?;
+        tables.series.finish()?;
+        tables.history.finish()?;
+        let kinetic_energy = self.impact.solid.kinetic_energy();
+        let elastic_energy = self.impact.solid.elastic_energy();
+        let impact = &self.impact;
+        let cfg = &impact.config;
+        let (fragment_of, fragments) = impact.fragments();
+        let mut table = RowWriter::<FragmentRow>::create(dir.root())?;
+        for f in &fragments {
+            let direction = f.velocity.normalize_or(DVec3::splat(f64::NAN));
+            table.write(&FragmentRow {
+                fragment: f.id,
+                particles: f.particles,
+                mass: f.mass,
+                x: f.centre.x,
+                y: f.centre.y,
+                z: f.centre.z,
+                vx: f.velocity.x,
+                vy: f.velocity.y,
+                vz: f.velocity.z,
+                inertia_1: f.principal_moments[0],
+                inertia_2: f.principal_moments[1],
+                inertia_3: f.principal_moments[2],
+                direction_x: direction.x,
+                direction_y: direction.y,
+                direction_z: direction.z,
+                splash_angle_deg: splash_angle(f.velocity, IMPACT_DIRECTION).to_degrees(),
+            })?;
+        }
+        table.finish()?;
+        let mut particles = RowWriter::<ParticleRow>::create(dir.root())?;
+        let p = &impact.solid.particles;
+        for (i, (x, f)) in p.translation.x.iter().zip(&fragment_of).enumerate() {
+            particles.write(&ParticleRow {
+                particle: i as u64,
+                x: x.x,
+                y: x.y,
+                z: x.z,
+                radius: p.radius[i],
+                fragment: *f,
+            })?;
+        }
+        particles.finish()?;
+
+        let total_mass = impact.solid.total_mass();
+        let m_max = fragments.first().map_or(0.0, |f| f.mass);
+        let m_second = fragments.get(1).map_or(0.0, |f| f.mass);
+        let mean_mass = moment_ratio(&fragments.iter().map(|f| f.mass).collect::<Vec<_>>());
+        let mut warnings: Vec<String> = Vec::new();
+        if let Some(w) = plate_overlap_warning(impact.max_plate_overlap_over_radius, cfg) {
+            eprintln!("warning: {w}");
+            warnings.push(w);
+        }
+        // Permanent deformation: the largest fragment's height along the impact
+        // axis after the run, over 2R and over the sample's height at t = 0.
+        let height = impact.fragment_height(&fragment_of, 0);
+        Ok(ImpactSummary {
+            provenance: run.provenance(
+                "impact",
+                cfg.seed,
+                impact.solid.step,
+                impact.solid.time,
+                cfg.run.dt,
+            ),
+            radius: cfg.sample.radius,
+            velocity: cfg.impact.velocity,
+            particles: impact.solid.len() as u64,
+            beams: impact.solid.beams.len() as u64,
+            broken_beams: impact.solid.beams.broken() as u64,
+            initial_beams: Some(impact.solid.initial_beams() as u64),
+            healed_beams: Some(impact.solid.healed() as u64),
+            damage: impact.damage(),
+            damage_initial: Some(impact.damage_initial()),
+            height_over_diameter: Some(height / (2.0 * cfg.sample.radius)),
+            flattening: Some(1.0 - height / impact.initial_height),
+            coordination: impact.coordination,
+            first_break_step: impact.first_break(),
+            fragments: fragments.len() as u64,
+            single_particle_fragments: fragments.iter().filter(|f| f.particles == 1).count()
+                as u64,
+            total_mass,
+            m_max,
+            m_max_over_m_tot: m_max / total_mass,
+            m_second,
+            m_second_over_m_tot: m_second / total_mass,
+            mean_mass,
+            mean_mass_over_m_tot: mean_mass / total_mass,
+            initial_kinetic_energy: impact.initial_energy,
+            kinetic_energy,
+            elastic_energy,
+            dissipated_energy: impact.solid.dissipated,
+            released_energy: impact.solid.released,
+            max_plate_force: impact.max_plate_force,
+            max_plate_overlap_over_radius: impact.max_plate_overlap_over_radius,
+            warnings,
+            max_compression: Some(impact.max_compression),
+            last_contact_time: Some(impact.last_contact_time),
+            neighbour_rebuilds: impact.solid.rebuilds,
+            cost: run.cost(),
+            citations: vec![
+                "F. Kun, H. J. Herrmann, Phys. Rev. B 59, 2623 (1999)".into(),
+                "H. A. Carmona, F. K. Wittel, F. Kun, H. J. Herrmann, Phys. Rev. E 77, 051302 (2008)"
+                    .into(),
+                "G. Timár, PhD thesis, University of Debrecen (2012)".into(),
+            ],
+        })
+    }
+
+    fn print_summary(s: &ImpactSummary, dir: &Path) {
+        let p = &s.provenance;
+        println!(
+            "impact finished ({}) after {} steps, t = {:.3e} s",
+            p.stop_reason, p.steps, p.time
+        );
+        println!("  particles            {}", s.particles);
+        println!(
+            "  beams                {} (mean coordination {:.2})",
+            s.beams, s.coordination
+        );
+        println!("  fragments            {}", s.fragments);
+        if s.healed_beams.unwrap_or(0) > 0 {
+            println!(
+                "  healed beams         {} (damage over the initial beams {:.4})",
+                s.healed_beams.unwrap_or(0),
+                s.damage_initial.unwrap_or(0.0)
+            );
+        }
+        // The flattening describes a sample that stayed mostly whole; the
+        // largest fragment of a shattered one is a piece (docs/model.md §4).
+        if s.m_max_over_m_tot >= 0.5 {
+            println!(
+                "  flattening           {:.4} (1 − H/H₀ of the largest fragment along the impact axis)",
+                s.flattening.unwrap_or(0.0)
+            );
+        }
+        println!(
+            "  max plate overlap    {:.3} r (largest ξ/r_i; the limit is {PLATE_OVERLAP_LIMIT})",
+            s.max_plate_overlap_over_radius
+        );
+        println!("  M_max/M_tot          {:.4}", s.m_max_over_m_tot);
+        println!(
+            "  final damage         {:.5} ({} broken beams)",
+            s.damage, s.broken_beams
+        );
+        println!(
+            "  wall time            {:.1} s ({:.0} steps/s)",
+            s.cost.wall_seconds, s.cost.steps_per_second
+        );
+        println!("  run directory        {}", dir.display());
+    }
 }

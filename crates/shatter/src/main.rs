@@ -2,7 +2,9 @@
 //! `shatter`: the command-line front end of the simulator.
 //!
 //! Exit codes: 0 success, 1 a run failed (unstable, I/O), 2 bad input
-//! (config, arguments, output directory), 130 interrupted.
+//! (config, arguments, output directory, limits), 128 + signal when a run
+//! was interrupted by SIGINT (130) or SIGTERM (143) after writing a
+//! checkpoint (`shatter resume` continues it).
 
 // The doc comments of the clap arguments are the `--help` texts, where
 // placeholders such as `runs/<name>` are meant literally, not as HTML.
@@ -13,8 +15,10 @@ mod bench;
 mod bend_run;
 mod calibrate;
 mod campaign;
+mod driver;
 mod fbm_run;
 mod impact_run;
+mod limits;
 mod progress;
 mod render_run;
 mod scan_run;
@@ -38,6 +42,8 @@ enum Command {
     Impact(RunArgs),
     /// Three-point bending of a 2D Voronoi bar (docs/model.md §2.5).
     Bend(RunArgs),
+    /// Continue an interrupted run from its checkpoint (docs/architecture.md, "Checkpoints").
+    Resume(driver::ResumeArgs),
     /// Print the complete default config of an experiment, with a comment on every key.
     Config {
         /// The experiment: `impact` or `bend`.
@@ -72,7 +78,7 @@ pub struct RunArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Seed of the run's random streams (overrides `seed`).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = limits::parse_seed)]
     pub seed: Option<u64>,
     /// Output run directory (default: runs/<experiment>-<time>).
     #[arg(long, short)]
@@ -81,11 +87,19 @@ pub struct RunArgs {
     #[arg(long)]
     pub force: bool,
     /// Number of worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = limits::parse_threads)]
     pub threads: Option<usize>,
     /// No progress bar and no summary on the terminal.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Write a checkpoint every T seconds of simulated time, for
+    /// `shatter resume` (the newest two are kept in the run directory).
+    #[arg(long, value_name = "T", allow_negative_numbers = true, value_parser = limits::parse_interval)]
+    pub checkpoint_interval: Option<f64>,
+    /// Print the run's estimated size (bodies, memory, snapshots, rows) and
+    /// check it against the limits, without building or writing anything.
+    #[arg(long)]
+    pub dry_run: bool,
 }
 
 /// An error with its exit code.
@@ -114,32 +128,6 @@ impl Failure {
 impl From<std::io::Error> for Failure {
     fn from(e: std::io::Error) -> Self {
         Failure::run(format!("I/O error: {e}"))
-    }
-}
-
-/// A flag raised by the first Ctrl-C, so that a run can stop at the current step
-/// and complete its run directory; a second Ctrl-C ends the process at once.
-pub fn interrupt_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
-    use std::sync::atomic::Ordering;
-    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let handler_flag = flag.clone();
-    let _ = ctrlc::set_handler(move || {
-        if handler_flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    });
-    flag
-}
-
-/// The exit of an interrupted run (code 130), naming how far it got.
-pub fn interrupted(summary: &serde_json::Value, dir: &std::path::Path) -> Failure {
-    Failure {
-        code: 130,
-        messages: vec![format!(
-            "interrupted; everything up to t = {} s is in {}",
-            summary["time"],
-            dir.display()
-        )],
     }
 }
 
@@ -177,6 +165,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Impact(args) => impact_run::run(&args),
         Command::Bend(args) => bend_run::run(&args),
+        Command::Resume(args) => driver::resume(&args),
         Command::Config { experiment } => match experiment.as_str() {
             "impact" => {
                 print!("{}", shatter_3d::config::DEFAULT_TOML);
