@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 use shatter_core::breaking::Thresholds;
 use shatter_core::integrator::Scheme;
-use shatter_core::validate::{Invalid, Validate, non_negative, positive};
+use shatter_core::validate::{Invalid, Validate, non_negative, output_limits, positive};
 
 /// The commented default configuration of the bending experiment.
 pub const DEFAULT_TOML: &str = include_str!("bend_default.toml");
@@ -300,20 +300,7 @@ impl Validate for BendConfig {
             o.timeseries_interval,
         );
         non_negative(&mut out, "output.snapshot_interval", o.snapshot_interval);
-        if o.max_snapshots < 2 {
-            out.push(Invalid::new(
-                "output.max_snapshots",
-                o.max_snapshots,
-                "an integer >= 2 (the first and the last state)",
-            ));
-        }
-        if o.max_rows < 1 {
-            out.push(Invalid::new(
-                "output.max_rows",
-                o.max_rows,
-                "an integer >= 1",
-            ));
-        }
+        output_limits(&mut out, o.max_snapshots, o.max_rows);
         if !(o.burst_correlation_steps >= 1.0 && o.burst_correlation_steps.is_finite()) {
             out.push(Invalid::new(
                 "output.burst_correlation_steps",

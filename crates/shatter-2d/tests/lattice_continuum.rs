@@ -829,10 +829,14 @@ fn initial_bending_stiffness_matches_timoshenko() {
 
 /// The default bar (50 × 25, a deep beam: span/depth 1.6) and the 80 × 10 bar,
 /// quasi-static, and the apparent initial slope of a default run (v₀ = 2 m/s,
-/// default damping). Reported, not asserted: beam theory is not meant for
-/// the deep bar. About a minute on one core.
+/// default damping). The slender 80 × 10 bar (span/depth 6.5) must follow
+/// the four-point beam estimate with the bimodular reduced modulus E_r at the
+/// measured load points within 5 % (measured: 1.006); the deep bar and the
+/// default run are reported only, beam theory is not meant for them. About
+/// two minutes on one core: ignored by a plain `cargo test`, run by
+/// `-- --include-ignored` (what `.ci/run` calls).
 #[test]
-#[ignore]
+#[ignore = "about two minutes; run with --include-ignored"]
 fn deep_default_bar_and_long_bar_bending_stiffness() {
     let youngs = BendConfig::default().material.beam_youngs_modulus;
     let shear_block = lattice(30, 16, 0.8);
@@ -849,7 +853,13 @@ fn deep_default_bar_and_long_bar_bending_stiffness() {
         shear,
     };
     report_moduli("a = 0.8, 80 × 10 bar (G: 30 × 16 block)", &m, youngs);
-    report_bending("a = 0.8, 80 × 10 bar", &compare_bending(&long, &m), lp);
+    let c = compare_bending(&long, &m);
+    report_bending("a = 0.8, 80 × 10 bar", &c, lp);
+    assert_ratio(
+        "80 × 10 bar: k / four-point estimate at the measured load points, E_r",
+        c.run.stiffness / c.measured_points,
+        0.05,
+    );
 
     // Moduli of the default bar's depth, away from the clamps of a longer block.
     let block = lattice(60, 25, 0.8);

@@ -6,7 +6,9 @@
 
 use serde::{Deserialize, Serialize};
 use shatter_core::integrator::Scheme;
-use shatter_core::validate::{Invalid, Validate, non_negative, poisson_ratio, positive};
+use shatter_core::validate::{
+    Invalid, Validate, non_negative, output_limits, poisson_ratio, positive,
+};
 
 /// The commented default configuration of the impact experiment.
 pub const DEFAULT_TOML: &str = include_str!("impact_default.toml");
@@ -375,6 +377,19 @@ impl Validate for ImpactConfig {
             ));
         }
         non_negative(&mut out, "run.max_memory_gib", r.max_memory_gib);
+        if out.is_empty() && !self.fastest_omega().is_finite() {
+            // e.g. a density of 1e-300: the masses underflow and ω overflows;
+            // the time step is not what is wrong
+            out.push(Invalid::new(
+                "material.particle_density",
+                self.material.particle_density,
+                format!(
+                    "a density (kg/m³) for which the particles' masses and the fastest mode \
+                     are finite numbers (now ω = {}; the default is 3000)",
+                    self.fastest_omega()
+                ),
+            ));
+        }
         if out.is_empty() && r.check_time_step {
             let omega = self.fastest_omega();
             let dt_max = 2.0 * std::f64::consts::PI / (omega * r.min_steps_per_period);
@@ -400,20 +415,7 @@ impl Validate for ImpactConfig {
         );
         non_negative(&mut out, "output.snapshot_interval", o.snapshot_interval);
         non_negative(&mut out, "output.fragment_interval", o.fragment_interval);
-        if o.max_snapshots < 2 {
-            out.push(Invalid::new(
-                "output.max_snapshots",
-                o.max_snapshots,
-                "an integer >= 2 (the first and the last state)",
-            ));
-        }
-        if o.max_rows < 1 {
-            out.push(Invalid::new(
-                "output.max_rows",
-                o.max_rows,
-                "an integer >= 1",
-            ));
-        }
+        output_limits(&mut out, o.max_snapshots, o.max_rows);
         out
     }
 }

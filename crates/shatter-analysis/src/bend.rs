@@ -2668,10 +2668,13 @@ pub fn stress_heatmaps(runs: &[BendRun], analysis: &StressAnalysis) -> Vec<HeatM
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::fmt::Write as _;
     use std::path::{Path, PathBuf};
 
-    use crate::bend_input::read_bend_run;
+    use crate::bend_input::{fixture, read_bend_run};
+    use shatter_core::events::BreakMode;
+    use shatter_io::schema::{
+        BendBreakRow, BendTimeseriesRow, HalfHeightRow, InterfaceRow, RowWriter, StressMapRow,
+    };
     use shatter_stats::rng::{replica_stream, uniform_open0};
 
     const L_P: f64 = 1e-3;
@@ -2713,55 +2716,98 @@ mod tests {
         }
 
         fn write(&self, dir: &Path) -> BendRun {
-            std::fs::create_dir_all(dir).unwrap();
-            let dt = 1e-8;
-            let summary = serde_json::json!({
-                "experiment": "bend", "seed": self.seed, "dt": dt, "t_corr": 10.0 * dt,
-                "peak_force": 10.0, "peak_time": 1e-4, "peak_step": 10_000,
-                "damage_before_peak": 0.3, "interface_beams": self.heights.len(),
-                "stop_reason": "cut_through", "last_break_time": 2e-4,
-                "half_height_step": null, "limit": self.limit, "weibull_shape": self.m,
-                "cell_size": L_P, "length": 20.0 * L_P, "depth": self.depth * L_P,
-                "load_transfer_time": 40.0 * dt,
-            });
-            std::fs::write(dir.join("summary.json"), summary.to_string()).unwrap();
-            let mut ts = String::from("step,time,plate_force\n");
-            for k in 0..=20 {
-                let t = k as f64 * 1e-5;
-                let f = if k <= 10 { k as f64 } else { 20.0 - k as f64 };
-                writeln!(ts, "{},{t},{f}", k * 1000).unwrap();
-            }
-            std::fs::write(dir.join("timeseries.csv"), ts).unwrap();
-            let mut iface = String::from("beam,y_interface\n");
+            let mut summary = fixture::summary(self.limit, self.m, self.seed);
+            summary.interface_beams = self.heights.len() as u64;
+            summary.depth = self.depth * L_P;
+            fixture::write_summary(dir, &summary);
+            write_force(
+                dir,
+                (0..=20).map(|k| {
+                    let f = if k <= 10 { k as f64 } else { 20.0 - k as f64 };
+                    (k * 1000, k as f64 * 1e-5, f)
+                }),
+            );
+            let mut iface = RowWriter::<InterfaceRow>::create(dir).unwrap();
             for (k, h) in self.heights.iter().enumerate() {
-                writeln!(iface, "{},{}", 100 + k, h * L_P).unwrap();
+                iface
+                    .write(&InterfaceRow {
+                        beam: 100 + k as u32,
+                        y_interface: h * L_P,
+                        x_mid: 10.0 * L_P,
+                        y_mid: h * L_P,
+                        edge_length: L_P,
+                        strain_threshold: 0.05,
+                        theta_threshold: 1.7,
+                    })
+                    .unwrap();
             }
-            std::fs::write(dir.join("interface.csv"), iface).unwrap();
-            let mut breaks = String::from("step,time,beam,y_interface\n");
+            iface.finish().unwrap();
+            let mut breaks = RowWriter::<BendBreakRow>::create(dir).unwrap();
             for &(step, p, h) in &self.breaks {
-                writeln!(
-                    breaks,
-                    "{step},{},{},{}",
-                    step as f64 * dt,
-                    100 + p,
-                    h * L_P
-                )
-                .unwrap();
+                breaks
+                    .write(&BendBreakRow {
+                        step,
+                        time: step as f64 * fixture::DT,
+                        beam: 100 + p as u32,
+                        i: p as u32,
+                        j: p as u32 + 1,
+                        x: 10.0 * L_P,
+                        y: h * L_P,
+                        z: 0.0,
+                        strain: 0.06,
+                        theta_i: 0.0,
+                        theta_j: 0.0,
+                        mode: BreakMode::Stretch,
+                        energy: 1e-9,
+                        y_interface: h * L_P,
+                    })
+                    .unwrap();
             }
-            std::fs::write(dir.join("breaks.csv"), breaks).unwrap();
+            breaks.finish().unwrap();
             if let Some(hh) = &self.half_height {
-                let mut t = String::from("beam,y_interface,intact,strain,axial_stress\n");
-                let mut map = String::from("x,y,axial_stress,intact\n");
+                let mut t = RowWriter::<HalfHeightRow>::create(dir).unwrap();
+                let mut map = RowWriter::<StressMapRow>::create(dir).unwrap();
                 for &(p, intact, s) in hh {
                     let y = self.heights[p] * L_P;
-                    writeln!(t, "{},{y},{intact},{},{s}", 100 + p, s / 1e10).unwrap();
-                    writeln!(map, "{},{y},{s},{intact}", 10.0 * L_P).unwrap();
+                    t.write(&HalfHeightRow {
+                        beam: 100 + p as u32,
+                        y_interface: y,
+                        intact,
+                        strain: s / 1e10,
+                        axial_stress: s,
+                    })
+                    .unwrap();
+                    map.write(&StressMapRow {
+                        x: 10.0 * L_P,
+                        y,
+                        axial_stress: s,
+                        intact,
+                    })
+                    .unwrap();
                 }
-                std::fs::write(dir.join("half_height.csv"), t).unwrap();
-                std::fs::write(dir.join("stress_map.csv"), map).unwrap();
+                t.finish().unwrap();
+                map.finish().unwrap();
             }
             read_bend_run(dir, "synthetic").unwrap()
         }
+    }
+
+    /// Writes `timeseries.csv` of (step, time, plate force) samples.
+    fn write_force(dir: &Path, samples: impl Iterator<Item = (u64, f64, f64)>) {
+        let mut ts = RowWriter::<BendTimeseriesRow>::create(dir).unwrap();
+        for (step, time, plate_force) in samples {
+            ts.write(&BendTimeseriesRow {
+                step,
+                time,
+                plate_force,
+                plate_displacement: 0.0,
+                interface_damage: 0.0,
+                kinetic_energy: 0.0,
+                elastic_energy: 0.0,
+            })
+            .unwrap();
+        }
+        ts.finish().unwrap();
     }
 
     /// The hand-made sequence of `crackling`: heights 0..9, this break order.
@@ -2817,12 +2863,13 @@ mod tests {
         let b_dir = dir.join("b");
         Synthetic::new("stretching", 3.0, 2).write(&b_dir);
         // b ends at t = 1.5e-4 (t/t_peak = 1.5) with F = 5 = F_max/2
-        let mut ts = String::from("step,time,plate_force\n");
-        for k in 0..=15 {
-            let f = if k <= 10 { k as f64 } else { 20.0 - k as f64 };
-            writeln!(ts, "{},{},{f}", k * 1000, k as f64 * 1e-5).unwrap();
-        }
-        std::fs::write(b_dir.join("timeseries.csv"), ts).unwrap();
+        write_force(
+            &b_dir,
+            (0..=15).map(|k| {
+                let f = if k <= 10 { k as f64 } else { 20.0 - k as f64 };
+                (k * 1000, k as f64 * 1e-5, f)
+            }),
+        );
         let b = read_bend_run(&b_dir, "synthetic").unwrap();
         let o = BendOptions {
             force_grid: 21,

@@ -5,15 +5,20 @@
 //! `timeseries.csv` (F(t)), `breaks.csv` (one row per break, in time order),
 //! `interface.csv` (the breakable beams sorted by height), and, when the crack
 //! tip reached half the depth, `half_height.csv` and `stress_map.csv` (the state
-//! at that moment). Scalars are taken from `summary.json` and, where a key is
-//! absent (older runs), from `config.toml`. Inputs are found as by
+//! at that moment). Scalars are taken from `summary.json` ([`BendSummary`]),
+//! rows by the schema's row types. Inputs are found as by
 //! [`crate::input::discover`]: run directories, campaign directories, or
 //! directories of run directories.
 
 use std::path::{Path, PathBuf};
 
+use shatter_io::schema::{
+    BendBreakRow, BendSummary, BendTimeseriesRow, HalfHeightRow, InterfaceRow, StressMapRow,
+    read_rows_from, read_summary,
+};
+
 use crate::error::AnalysisError;
-use crate::input::{columns, discover, format_error, read_text};
+use crate::input::{discover, format_error};
 
 /// One `shatter bend` run: its scalars.
 #[derive(Debug, Clone, PartialEq)]
@@ -131,93 +136,43 @@ pub struct MapBeam {
     pub intact: bool,
 }
 
-/// Reads one bend run directory's `summary.json` and `config.toml`.
+/// Reads one bend run directory's `summary.json`.
 pub fn read_bend_run(dir: &Path, source: &str) -> Result<BendRun, AnalysisError> {
-    let summary_path = dir.join("summary.json");
-    let s: serde_json::Value = serde_json::from_str(&read_text(&summary_path)?)
-        .map_err(|e| format_error(&summary_path, e.to_string()))?;
-    if let Some(e) = s["experiment"].as_str()
-        && e != "bend"
-    {
-        return Err(format_error(
-            &summary_path,
-            format!("experiment `{e}`: not a `shatter bend` run directory"),
-        ));
-    }
-    let config_path = dir.join("config.toml");
-    let config: toml::Table = match std::fs::read_to_string(&config_path) {
-        Ok(text) => toml::from_str(&text).map_err(|e| format_error(&config_path, e.to_string()))?,
-        Err(_) => toml::Table::new(),
+    let s: BendSummary = read_summary(dir)?;
+    let dt = s.provenance.dt;
+    // t_corr = steps · dt, written in decimal and parsed back: undo the
+    // last-digit error, so that a gap of exactly t_corr/dt steps compares equal
+    let steps = s.t_corr / dt;
+    let correlation_steps = if (steps - steps.round()).abs() < 1e-6 {
+        steps.round()
+    } else {
+        steps
     };
-    let cfg = |section: &str, key: &str| config.get(section).and_then(|t| t.get(key));
-    let cfg_f64 = |section: &str, key: &str| {
-        cfg(section, key).and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
-    };
-    let missing = |what: &str| {
-        format_error(
-            &summary_path,
-            format!("no `{what}` in summary.json nor config.toml: not a `shatter bend` run"),
-        )
-    };
-    let num = |key: &str| s[key].as_f64();
-    let cell_size = num("cell_size")
-        .or_else(|| cfg_f64("bar", "cell_size"))
-        .ok_or_else(|| missing("cell_size"))?;
-    let cells = |key: &str, cells: &str| {
-        num(key)
-            .or_else(|| cfg_f64("bar", cells).map(|n| n * cell_size))
-            .ok_or_else(|| missing(key))
-    };
-    let length = cells("length", "length_cells")?;
-    let depth = cells("depth", "depth_cells")?;
-    let dt = num("dt").ok_or_else(|| missing("dt"))?;
-    let correlation_steps = match num("t_corr") {
-        // t_corr = steps · dt, written in decimal and parsed back: undo the
-        // last-digit error, so that a gap of exactly t_corr/dt steps compares equal
-        Some(t) => {
-            let steps = t / dt;
-            if (steps - steps.round()).abs() < 1e-6 {
-                steps.round()
-            } else {
-                steps
-            }
-        }
-        None => cfg_f64("output", "burst_correlation_steps").unwrap_or(10.0),
-    };
-    let limit = s["limit"]
-        .as_str()
-        .map(str::to_string)
-        .or_else(|| cfg("breaking", "limit").and_then(|v| v.as_str().map(str::to_string)))
-        .ok_or_else(|| missing("limit"))?;
-    let weibull_shape = num("weibull_shape")
-        .or_else(|| cfg_f64("breaking", "weibull_shape"))
-        .ok_or_else(|| missing("weibull_shape"))?;
     Ok(BendRun {
         dir: dir.to_path_buf(),
         source: source.to_string(),
         run: dir
             .file_name()
             .map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into()),
-        seed: s["seed"].as_u64().unwrap_or(0),
-        limit,
-        weibull_shape,
-        cell_size,
-        length,
-        depth,
+        seed: s.provenance.seed,
+        limit: s.limit,
+        weibull_shape: s.weibull_shape,
+        cell_size: s.cell_size,
+        length: s.length,
+        depth: s.depth,
         dt,
         t_corr: correlation_steps * dt,
         correlation_steps,
-        peak_force: num("peak_force").ok_or_else(|| missing("peak_force"))?,
-        peak_time: num("peak_time").ok_or_else(|| missing("peak_time"))?,
-        peak_step: s["peak_step"].as_u64().unwrap_or(0),
-        damage_before_peak: num("damage_before_peak")
-            .ok_or_else(|| missing("damage_before_peak"))?,
-        interface_beams: s["interface_beams"].as_u64().unwrap_or(0),
-        stop_reason: s["stop_reason"].as_str().unwrap_or("").to_string(),
-        last_break_time: num("last_break_time"),
-        half_height_step: s["half_height_step"].as_u64(),
-        half_height_time: num("half_height_time"),
-        load_transfer_time: num("load_transfer_time"),
+        peak_force: s.peak_force,
+        peak_time: s.peak_time,
+        peak_step: s.peak_step,
+        damage_before_peak: s.damage_before_peak,
+        interface_beams: s.interface_beams,
+        stop_reason: s.provenance.stop_reason,
+        last_break_time: s.last_break_time,
+        half_height_step: s.half_height_step,
+        half_height_time: s.half_height_time,
+        load_transfer_time: Some(s.load_transfer_time),
     })
 }
 
@@ -236,124 +191,29 @@ pub fn load_bend_runs(inputs: &[PathBuf]) -> Result<Vec<BendRun>, AnalysisError>
         .collect()
 }
 
-/// A CSV table with its header, read by column name.
-struct Table {
-    path: PathBuf,
-    reader: csv::Reader<std::fs::File>,
-    columns: Vec<usize>,
-    names: Vec<&'static str>,
-}
-
-impl Table {
-    fn open(path: &Path, names: &[&'static str]) -> Result<Table, AnalysisError> {
-        if !path.is_file() {
-            return Err(AnalysisError::io(
-                path,
-                std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
-            ));
-        }
-        let mut reader =
-            csv::Reader::from_path(path).map_err(|e| format_error(path, e.to_string()))?;
-        let header = reader
-            .headers()
-            .map_err(|e| format_error(path, e.to_string()))?
-            .clone();
-        let columns = columns(path, &header, names)?;
-        Ok(Table {
-            path: path.to_path_buf(),
-            reader,
-            columns,
-            names: names.to_vec(),
-        })
-    }
-
-    /// Calls `row` with a field parser for every record.
-    fn rows<T>(
-        mut self,
-        mut row: impl FnMut(&Fields) -> Result<T, AnalysisError>,
-    ) -> Result<Vec<T>, AnalysisError> {
-        let mut out = Vec::new();
-        for (line, record) in self.reader.records().enumerate() {
-            let record = record.map_err(|e| format_error(&self.path, e.to_string()))?;
-            out.push(row(&Fields {
-                path: &self.path,
-                record: &record,
-                columns: &self.columns,
-                names: &self.names,
-                line: line + 2,
-            })?);
-        }
-        Ok(out)
-    }
-}
-
-struct Fields<'a> {
-    path: &'a Path,
-    record: &'a csv::StringRecord,
-    columns: &'a [usize],
-    names: &'a [&'static str],
-    line: usize,
-}
-
-impl Fields<'_> {
-    fn text(&self, k: usize) -> &str {
-        self.record.get(self.columns[k]).unwrap_or("").trim()
-    }
-    fn bad(&self, k: usize, what: &str) -> AnalysisError {
-        format_error(
-            self.path,
-            format!(
-                "row {}: `{}` = `{}` is not {what}",
-                self.line,
-                self.names[k],
-                self.text(k)
-            ),
-        )
-    }
-    fn f64(&self, k: usize) -> Result<f64, AnalysisError> {
-        self.text(k).parse().map_err(|_| self.bad(k, "a number"))
-    }
-    fn u64(&self, k: usize) -> Result<u64, AnalysisError> {
-        self.text(k)
-            .parse()
-            .map_err(|_| self.bad(k, "an integer ≥ 0"))
-    }
-    fn u32(&self, k: usize) -> Result<u32, AnalysisError> {
-        self.text(k)
-            .parse()
-            .map_err(|_| self.bad(k, "a beam index"))
-    }
-    /// `1`/`0` or `true`/`false`.
-    fn bool(&self, k: usize) -> Result<bool, AnalysisError> {
-        match self.text(k) {
-            "1" | "true" | "True" | "TRUE" => Ok(true),
-            "0" | "false" | "False" | "FALSE" => Ok(false),
-            _ => Err(self.bad(k, "0/1 or true/false")),
-        }
-    }
-}
-
 /// F(t) of `timeseries.csv` (columns `time`, `plate_force`).
 pub fn read_force(path: &Path) -> Result<Vec<ForceSample>, AnalysisError> {
-    Table::open(path, &["time", "plate_force"])?.rows(|f| {
-        Ok(ForceSample {
-            time: f.f64(0)?,
-            force: f.f64(1)?,
+    Ok(read_rows_from::<BendTimeseriesRow>(path)?
+        .into_iter()
+        .map(|r| ForceSample {
+            time: r.time,
+            force: r.plate_force,
         })
-    })
+        .collect())
 }
 
 /// The breaks of `breaks.csv` (columns `step`, `time`, `beam`, `y_interface`),
 /// checked to be in time order.
 pub fn read_breaks(path: &Path) -> Result<Vec<BreakRow>, AnalysisError> {
-    let rows = Table::open(path, &["step", "time", "beam", "y_interface"])?.rows(|f| {
-        Ok(BreakRow {
-            step: f.u64(0)?,
-            time: f.f64(1)?,
-            beam: f.u32(2)?,
-            y_interface: f.f64(3)?,
+    let rows: Vec<BreakRow> = read_rows_from::<BendBreakRow>(path)?
+        .into_iter()
+        .map(|r| BreakRow {
+            step: r.step,
+            time: r.time,
+            beam: r.beam,
+            y_interface: r.y_interface,
         })
-    })?;
+        .collect();
     if let Some(k) = rows.windows(2).position(|w| w[1].step < w[0].step) {
         return Err(format_error(
             path,
@@ -371,12 +231,13 @@ pub fn read_breaks(path: &Path) -> Result<Vec<BreakRow>, AnalysisError> {
 /// The interface beams of `interface.csv` (columns `beam`, `y_interface`),
 /// sorted by height then beam index (the order of `shatter bend`).
 pub fn read_interface(path: &Path) -> Result<Vec<InterfaceBeam>, AnalysisError> {
-    let mut rows = Table::open(path, &["beam", "y_interface"])?.rows(|f| {
-        Ok(InterfaceBeam {
-            beam: f.u32(0)?,
-            y_interface: f.f64(1)?,
+    let mut rows: Vec<InterfaceBeam> = read_rows_from::<InterfaceRow>(path)?
+        .into_iter()
+        .map(|r| InterfaceBeam {
+            beam: r.beam,
+            y_interface: r.y_interface,
         })
-    })?;
+        .collect();
     rows.sort_by(|a, b| {
         a.y_interface
             .total_cmp(&b.y_interface)
@@ -387,19 +248,16 @@ pub fn read_interface(path: &Path) -> Result<Vec<InterfaceBeam>, AnalysisError> 
 
 /// The interface at half height of `half_height.csv`, sorted by height.
 pub fn read_half_height(path: &Path) -> Result<Vec<HalfHeightBeam>, AnalysisError> {
-    let mut rows = Table::open(
-        path,
-        &["beam", "y_interface", "intact", "strain", "axial_stress"],
-    )?
-    .rows(|f| {
-        Ok(HalfHeightBeam {
-            beam: f.u32(0)?,
-            y_interface: f.f64(1)?,
-            intact: f.bool(2)?,
-            strain: f.f64(3)?,
-            axial_stress: f.f64(4)?,
+    let mut rows: Vec<HalfHeightBeam> = read_rows_from::<HalfHeightRow>(path)?
+        .into_iter()
+        .map(|r| HalfHeightBeam {
+            beam: r.beam,
+            y_interface: r.y_interface,
+            intact: r.intact,
+            strain: r.strain,
+            axial_stress: r.axial_stress,
         })
-    })?;
+        .collect();
     rows.sort_by(|a, b| {
         a.y_interface
             .total_cmp(&b.y_interface)
@@ -410,19 +268,108 @@ pub fn read_half_height(path: &Path) -> Result<Vec<HalfHeightBeam>, AnalysisErro
 
 /// Every beam of `stress_map.csv` (columns `x`, `y`, `axial_stress`, `intact`).
 pub fn read_stress_map(path: &Path) -> Result<Vec<MapBeam>, AnalysisError> {
-    Table::open(path, &["x", "y", "axial_stress", "intact"])?.rows(|f| {
-        Ok(MapBeam {
-            x: f.f64(0)?,
-            y: f.f64(1)?,
-            axial_stress: f.f64(2)?,
-            intact: f.bool(3)?,
+    Ok(read_rows_from::<StressMapRow>(path)?
+        .into_iter()
+        .map(|r| MapBeam {
+            x: r.x,
+            y: r.y,
+            axial_stress: r.axial_stress,
+            intact: r.intact,
         })
-    })
+        .collect())
+}
+
+/// Complete bend run directories for the tests, written with the schema's
+/// types: a run of a small bar (interface beams at heights 0..10 l_p, l_p =
+/// 1 mm, 20 × 10 l_p), whose numbers a test changes where it measures them.
+#[cfg(test)]
+pub(crate) mod fixture {
+    use std::path::Path;
+
+    use shatter_io::rundir::write_json;
+    use shatter_io::schema::{BendSummary, Cost, Provenance, SCHEMA_VERSION};
+
+    /// dt of the fixture runs (s).
+    pub const DT: f64 = 1e-8;
+    /// l_p of the fixture runs (m).
+    pub const L_P: f64 = 1e-3;
+
+    /// The summary of a run of `limit` with Weibull `m`: t_corr = 10 dt,
+    /// l_p/c = 40 dt, the peak F = 10 N at 10⁻⁴ s (step 10⁴) with a third of
+    /// the interface broken, cut through, no half-height state.
+    pub fn summary(limit: &str, m: f64, seed: u64) -> BendSummary {
+        BendSummary {
+            provenance: Provenance {
+                shatter_version: "0.1.0".into(),
+                shatter_commit: None,
+                schema_version: SCHEMA_VERSION,
+                experiment: "bend".into(),
+                seed,
+                stop_reason: "cut_through".into(),
+                steps: 30_000,
+                time: 30_000.0 * DT,
+                dt: DT,
+            },
+            limit: limit.into(),
+            weibull_shape: m,
+            cell_size: L_P,
+            length: 20.0 * L_P,
+            depth: 10.0 * L_P,
+            omega_max: 1e7,
+            polygons: 200,
+            beams: 600,
+            interface_beams: 10,
+            broken_interface_beams: 10,
+            interface_damage: 1.0,
+            peak_force: 10.0,
+            peak_time: 1e-4,
+            peak_step: 10_000,
+            peak_displacement: 1e-6,
+            elastic_energy_at_peak: 1e-4,
+            max_kinetic_energy_after_peak: 1e-5,
+            kinetic_ratio_after_peak: 0.1,
+            damage_before_peak: 0.3,
+            broken_before_peak: 3,
+            bursts: 5,
+            t_corr: 10.0 * DT,
+            t_corr_steps: 10.0,
+            load_transfer_time: 40.0 * DT,
+            t_corr_over_transfer_time: 0.25,
+            max_breaks_per_step: 1,
+            last_break_time: Some(2e-4),
+            half_height_step: None,
+            half_height_time: None,
+            final_plate_force: 0.0,
+            final_plate_displacement: 3e-6,
+            loading_plate: 0,
+            released_energy: 1e-4,
+            max_plate_overlap_over_mean_area: 0.01,
+            candidate_rebuilds: 3,
+            cost: Cost {
+                snapshots: 0,
+                threads: 1,
+                build_seconds: 0.0,
+                wall_seconds: 1.0,
+                steps_per_second: 30_000.0,
+                estimated_memory_bytes: Some(1e6),
+            },
+            citations: Vec::new(),
+        }
+    }
+
+    /// Writes `summary` as the `summary.json` of `dir`.
+    pub fn write_summary(dir: &Path, summary: &BendSummary) {
+        std::fs::create_dir_all(dir).unwrap();
+        write_json(&dir.join("summary.json"), summary).unwrap();
+    }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::fixture::{DT, summary, write_summary};
     use super::*;
+    use shatter_core::events::BreakMode;
+    use shatter_io::schema::{Row, RowWriter};
 
     fn scratch(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!(
@@ -435,48 +382,58 @@ mod tests {
     }
 
     #[test]
-    fn summary_first_then_config() {
-        let dir = scratch("fallback");
-        std::fs::write(
-            dir.join("summary.json"),
-            r#"{"experiment": "bend", "seed": 7, "dt": 2.119929469596489e-8, "t_corr": 2.1199294695964892e-7,
-                "peak_force": 10.0, "peak_time": 1e-4, "peak_step": 5000,
-                "damage_before_peak": 0.25, "interface_beams": 12,
-                "stop_reason": "cut_through", "last_break_time": 3e-4,
-                "half_height_step": null, "depth": 0.02}"#,
-        )
-        .unwrap();
-        std::fs::write(
-            dir.join("config.toml"),
-            "[bar]\ncell_size = 1e-3\ndepth_cells = 12\nlength_cells = 30\n\
-             [breaking]\nlimit = \"bending\"\nweibull_shape = 2\n",
-        )
-        .unwrap();
+    fn summary_scalars_are_read_through_the_schema() {
+        let dir = scratch("summary");
+        let mut s = summary("bending", 2.0, 7);
+        // t_corr / dt of a real run, 2.1199294695964892e-7 / 2.119929469596489e-8,
+        // reads as 10.000000000000002 (the decimal text parsed back to the
+        // nearest ulp or so): rounded to the step count
+        s.provenance.dt = 2.119929469596489e-8;
+        s.t_corr = 2.1199294695964892e-7;
+        s.depth = 0.02;
+        write_summary(&dir, &s);
         let run = read_bend_run(&dir, "x").unwrap();
         assert_eq!(run.seed, 7);
         assert_eq!(run.limit, "bending");
         assert_eq!(run.weibull_shape, 2.0);
         assert_eq!(run.cell_size, 1e-3);
-        // depth from the summary wins over depth_cells · cell_size
         assert_eq!(run.depth, 0.02);
-        assert!((run.length - 0.03).abs() < 1e-15);
-        // t_corr / dt of this real run reads as 10.000000000000002 (the decimal
-        // text parsed back to the nearest ulp or so): rounded to the step count
         assert_eq!(run.correlation_steps, 10.0);
+        assert_eq!(run.t_corr, 10.0 * s.provenance.dt);
         assert_eq!(run.half_height_step, None);
-        assert_eq!(run.last_break_time, Some(3e-4));
+        assert_eq!(run.last_break_time, Some(2e-4));
+        assert_eq!(run.load_transfer_time, Some(40.0 * DT));
+        assert_eq!(run.stop_reason, "cut_through");
+        // a key missing is named; so is another experiment
+        let mut json = serde_json::to_value(&s).unwrap();
+        json.as_object_mut().unwrap().remove("peak_force");
+        std::fs::write(dir.join("summary.json"), json.to_string()).unwrap();
+        let e = read_bend_run(&dir, "x").unwrap_err().to_string();
+        assert!(e.contains("missing field `peak_force`"), "{e}");
+        json["experiment"] = "impact".into();
+        std::fs::write(dir.join("summary.json"), json.to_string()).unwrap();
+        let e = read_bend_run(&dir, "x").unwrap_err().to_string();
+        assert!(e.contains("not a `shatter bend` run directory"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
     fn tables_by_column_name_with_errors_naming_the_row() {
         let dir = scratch("tables");
-        let path = dir.join("half_height.csv");
-        std::fs::write(
-            &path,
-            "beam,y_interface,intact,strain,axial_stress\n5,0.002,1,0.01,1e8\n3,0.001,false,0,0\n",
-        )
-        .unwrap();
+        let path = dir.join(HalfHeightRow::FILE);
+        let mut table = RowWriter::<HalfHeightRow>::create(&dir).unwrap();
+        for (beam, y_interface, intact) in [(5, 0.002, true), (3, 0.001, false)] {
+            table
+                .write(&HalfHeightRow {
+                    beam,
+                    y_interface,
+                    intact,
+                    strain: 0.01,
+                    axial_stress: 1e8,
+                })
+                .unwrap();
+        }
+        table.finish().unwrap();
         let rows = read_half_height(&path).unwrap();
         assert_eq!(rows.len(), 2);
         // sorted by height
@@ -488,18 +445,35 @@ mod tests {
         )
         .unwrap();
         let e = read_half_height(&path).unwrap_err().to_string();
-        assert!(e.contains("row 2") && e.contains("intact"), "{e}");
-        let breaks = dir.join("breaks.csv");
-        std::fs::write(
-            &breaks,
-            "step,time,beam,y_interface\n9,1,1,0.1\n8,1,2,0.2\n",
-        )
-        .unwrap();
+        assert!(e.contains("row 2") && e.contains("`intact`"), "{e}");
+        let breaks = dir.join(BendBreakRow::FILE);
+        let mut table = RowWriter::<BendBreakRow>::create(&dir).unwrap();
+        for (step, beam) in [(9, 1), (8, 2)] {
+            table
+                .write(&BendBreakRow {
+                    step,
+                    time: 1.0,
+                    beam,
+                    i: 0,
+                    j: 1,
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                    strain: 0.01,
+                    theta_i: 0.0,
+                    theta_j: 0.0,
+                    mode: BreakMode::Stretch,
+                    energy: 0.0,
+                    y_interface: 0.1,
+                })
+                .unwrap();
+        }
+        table.finish().unwrap();
         let e = read_breaks(&breaks).unwrap_err().to_string();
         assert!(e.contains("time order"), "{e}");
         std::fs::write(&breaks, "step,time,y_interface\n").unwrap();
         let e = read_breaks(&breaks).unwrap_err().to_string();
-        assert!(e.contains("no column `beam`"), "{e}");
+        assert!(e.contains("no columns `beam`, `i`"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use shatter_io::schema::SchemaError;
 use shatter_stats::StatsError;
 use thiserror::Error;
 
@@ -50,6 +51,10 @@ pub enum AnalysisError {
         /// The reason given by shatter-stats.
         source: StatsError,
     },
+    /// A run directory of a newer layout than this build reads
+    /// ([`SchemaError::Version`]).
+    #[error(transparent)]
+    Schema(SchemaError),
     /// A plot could not be drawn or written.
     #[error("plot {}: {reason}", path.display())]
     Plot {
@@ -74,6 +79,25 @@ impl AnalysisError {
         AnalysisError::Stats {
             what: what.into(),
             source,
+        }
+    }
+}
+
+/// A file of the run directory that cannot be read as its schema says: the
+/// read and format errors as [`AnalysisError::Io`] and
+/// [`AnalysisError::Format`], a newer layout as [`AnalysisError::Schema`].
+impl From<SchemaError> for AnalysisError {
+    fn from(e: SchemaError) -> Self {
+        match e {
+            SchemaError::Io { path, source } => AnalysisError::Io {
+                path: path.into(),
+                source,
+            },
+            SchemaError::Format { path, reason } => AnalysisError::Format {
+                path: path.into(),
+                reason,
+            },
+            e @ SchemaError::Version { .. } => AnalysisError::Schema(e),
         }
     }
 }

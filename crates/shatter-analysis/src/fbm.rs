@@ -26,6 +26,9 @@
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
+use shatter_io::schema::{
+    AvalancheRow, ConstitutiveRow, FbmSummary, Thresholds, read_rows_from, read_summary,
+};
 use shatter_stats::StatsError;
 use shatter_stats::histogram::log_binned_density_discrete;
 use shatter_stats::powerlaw::{
@@ -33,7 +36,7 @@ use shatter_stats::powerlaw::{
 };
 
 use crate::error::AnalysisError;
-use crate::input::{discover, format_error, read_text};
+use crate::input::{discover, format_error};
 use crate::plot::{Figure, Legend, Panel, Series, fit_label, short_number};
 
 /// Exact ELS avalanche exponent over the whole quasi-static loading (D1).
@@ -41,7 +44,7 @@ pub const ELS_EXPONENT: f64 = 2.5;
 /// Exact ELS exponent of the avalanches triggered close to σ_c (D1).
 pub const ELS_NEAR_FAILURE_EXPONENT: f64 = 1.5;
 
-/// A `shatter fbm` run directory: its `config.toml` and `summary.json`.
+/// A `shatter fbm` run directory, as its `summary.json` ([`FbmSummary`]) says.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FbmRun {
     /// The run directory.
@@ -100,59 +103,25 @@ pub struct ConstitutivePoint {
     pub damage: f64,
 }
 
-/// Reads the `config.toml` and `summary.json` of one `shatter fbm` run directory.
+/// Reads the `summary.json` of one `shatter fbm` run directory.
 pub fn read_fbm_run(dir: &Path, source: &str) -> Result<FbmRun, AnalysisError> {
-    let config = dir.join("config.toml");
-    let table: toml::Table =
-        toml::from_str(&read_text(&config)?).map_err(|e| format_error(&config, e.to_string()))?;
-    let text = |key: &str| -> Result<String, AnalysisError> {
-        table
-            .get(key)
-            .and_then(|v| v.as_str())
-            .map(str::to_string)
-            .ok_or_else(|| {
-                format_error(
-                    &config,
-                    format!("missing text key `{key}`: not a `shatter fbm` run directory"),
-                )
-            })
+    let s: FbmSummary = read_summary(dir)?;
+    let (distribution, shape, scale) = match s.thresholds {
+        Thresholds::Weibull { scale, shape } => ("weibull", Some(shape), Some(scale)),
+        Thresholds::Uniform { .. } => ("uniform", None, None),
     };
-    let integer = |key: &str| -> Result<u64, AnalysisError> {
-        table
-            .get(key)
-            .and_then(|v| v.as_integer())
-            .and_then(|i| u64::try_from(i).ok())
-            .ok_or_else(|| format_error(&config, format!("missing integer key `{key}` ≥ 0")))
-    };
-    let thresholds = table
-        .get("thresholds")
-        .and_then(|t| t.as_table())
-        .ok_or_else(|| format_error(&config, "missing section `[thresholds]`"))?;
-    let number = |key: &str| {
-        thresholds
-            .get(key)
-            .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
-    };
-    let distribution = thresholds
-        .get("distribution")
-        .and_then(|v| v.as_str())
-        .ok_or_else(|| format_error(&config, "missing key `thresholds.distribution`"))?
-        .to_string();
-    let summary_path = dir.join("summary.json");
-    let summary: serde_json::Value = serde_json::from_str(&read_text(&summary_path)?)
-        .map_err(|e| format_error(&summary_path, e.to_string()))?;
     Ok(FbmRun {
         dir: dir.to_path_buf(),
         source: source.to_string(),
-        fibers: integer("fibers")?,
-        sharing: text("sharing")?,
-        loading: text("loading")?,
-        seed: integer("seed").unwrap_or(0),
-        shape: number("shape").filter(|_| distribution == "weibull"),
-        scale: number("scale").filter(|_| distribution == "weibull"),
-        distribution,
-        damage_at_peak: summary["damage_at_peak"].as_f64(),
-        sigma_c: summary["sigma_c"].as_f64(),
+        fibers: s.fibers,
+        sharing: s.sharing.name().to_string(),
+        loading: s.loading,
+        seed: s.seed,
+        distribution: distribution.to_string(),
+        shape,
+        scale,
+        damage_at_peak: Some(s.damage_at_peak),
+        sigma_c: Some(s.sigma_c),
     })
 }
 
@@ -172,75 +141,29 @@ pub fn load_fbm_runs(inputs: &[PathBuf]) -> Result<Vec<FbmRun>, AnalysisError> {
         .collect()
 }
 
-/// CSV reader and the column indices of `names`.
-fn open_columns(
-    path: &Path,
-    names: &[&str],
-) -> Result<(csv::Reader<std::fs::File>, Vec<usize>), AnalysisError> {
-    let mut reader = csv::Reader::from_path(path).map_err(|e| format_error(path, e.to_string()))?;
-    let header = reader
-        .headers()
-        .map_err(|e| format_error(path, e.to_string()))?
-        .clone();
-    let idx = names
-        .iter()
-        .map(|name| {
-            header
-                .iter()
-                .position(|h| h == *name)
-                .ok_or_else(|| format_error(path, format!("no column `{name}`")))
-        })
-        .collect::<Result<_, _>>()?;
-    Ok((reader, idx))
-}
-
-fn field<T: std::str::FromStr>(
-    path: &Path,
-    record: &csv::StringRecord,
-    column: usize,
-    name: &str,
-    row: usize,
-) -> Result<T, AnalysisError> {
-    let text = record.get(column).unwrap_or("");
-    text.parse().map_err(|_| {
-        format_error(
-            path,
-            format!("row {}: `{name}` = `{text}` is not a valid value", row + 2),
-        )
-    })
-}
-
-/// Reads `avalanches.csv` (columns `index`, `size`, `load`, `intact`).
+/// Reads `avalanches.csv`.
 pub fn read_avalanches(path: &Path) -> Result<Vec<AvalancheRecord>, AnalysisError> {
-    let names = ["index", "size", "load", "intact"];
-    let (mut reader, idx) = open_columns(path, &names)?;
-    let mut out = Vec::new();
-    for (row, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| format_error(path, e.to_string()))?;
-        out.push(AvalancheRecord {
-            index: field(path, &record, idx[0], names[0], row)?,
-            size: field(path, &record, idx[1], names[1], row)?,
-            load: field(path, &record, idx[2], names[2], row)?,
-            intact: field(path, &record, idx[3], names[3], row)?,
-        });
-    }
-    Ok(out)
+    Ok(read_rows_from::<AvalancheRow>(path)?
+        .into_iter()
+        .map(|r| AvalancheRecord {
+            index: r.index,
+            size: r.size,
+            load: r.load,
+            intact: r.intact,
+        })
+        .collect())
 }
 
-/// Reads `constitutive.csv` (columns `strain`, `stress`, `damage`).
+/// Reads `constitutive.csv` (the sample's columns `strain`, `stress`, `damage`).
 pub fn read_constitutive(path: &Path) -> Result<Vec<ConstitutivePoint>, AnalysisError> {
-    let names = ["strain", "stress", "damage"];
-    let (mut reader, idx) = open_columns(path, &names)?;
-    let mut out = Vec::new();
-    for (row, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| format_error(path, e.to_string()))?;
-        out.push(ConstitutivePoint {
-            strain: field(path, &record, idx[0], names[0], row)?,
-            stress: field(path, &record, idx[1], names[1], row)?,
-            damage: field(path, &record, idx[2], names[2], row)?,
-        });
-    }
-    Ok(out)
+    Ok(read_rows_from::<ConstitutiveRow>(path)?
+        .into_iter()
+        .map(|r| ConstitutivePoint {
+            strain: r.strain,
+            stress: r.stress,
+            damage: r.damage,
+        })
+        .collect())
 }
 
 // ---------------------------------------------------------------- D1

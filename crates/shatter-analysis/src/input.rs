@@ -16,11 +16,14 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use shatter_io::column;
+use shatter_io::schema::{FragmentRow, ImpactSummary, ImpactTimeseriesRow, Row, read_summary};
 
 use crate::error::AnalysisError;
 
-/// The scalar results of one run used by the measurements (`summary.json`).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+/// The scalar results of one run used by the measurements: those of its
+/// [`ImpactSummary`], or of a row of a collected table ([`read_collected`]).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
     /// Seed of the run.
     pub seed: u64,
@@ -34,28 +37,40 @@ pub struct Summary {
     pub damage: f64,
     /// Beams broken by the end.
     pub broken_beams: u64,
-    /// Number of particles.
-    #[serde(default)]
+    /// Number of particles (0 where a collected table has no column).
     pub particles: u64,
     /// Largest approach of the centre of mass towards the plate (m).
-    #[serde(default)]
     pub max_compression: Option<f64>,
     /// Last time the plate pushed the sample (s).
-    #[serde(default)]
     pub last_contact_time: Option<f64>,
-    /// ⟨m⟩ of the run, M₂/M₁ without the largest fragment (kg); written by
-    /// runs since the summary carries it.
-    #[serde(default)]
+    /// ⟨m⟩ of the run, M₂/M₁ without the largest fragment (kg).
     pub mean_mass: Option<f64>,
     /// Commit of the binary that made the run (`shatter_commit`).
-    #[serde(default)]
     pub shatter_commit: Option<String>,
-    /// R and v₀ as the summary records them (runs since it does), used when
-    /// a light copy has no `config.toml`.
-    #[serde(default)]
+    /// R and v₀ as the summary records them, used when a light copy has no
+    /// `config.toml`.
     pub radius: Option<f64>,
-    #[serde(default)]
     pub velocity: Option<f64>,
+}
+
+impl From<&ImpactSummary> for Summary {
+    fn from(s: &ImpactSummary) -> Summary {
+        Summary {
+            seed: s.provenance.seed,
+            total_mass: s.total_mass,
+            m_max_over_m_tot: s.m_max_over_m_tot,
+            m_second_over_m_tot: s.m_second_over_m_tot,
+            damage: s.damage,
+            broken_beams: s.broken_beams,
+            particles: s.particles,
+            max_compression: s.max_compression,
+            last_contact_time: s.last_contact_time,
+            mean_mass: Some(s.mean_mass),
+            shatter_commit: s.provenance.shatter_commit.clone(),
+            radius: Some(s.radius),
+            velocity: Some(s.velocity),
+        }
+    }
 }
 
 /// One fragment of the final state (`fragments.csv`).
@@ -300,9 +315,16 @@ pub(crate) fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>,
     Ok(out)
 }
 
-/// Fragments of `fragments.csv` (columns `particles`, `mass`), most massive first.
+/// Fragments of `fragments.csv` (columns `particles`, `mass`: those a light
+/// copy keeps), most massive first.
 pub fn read_fragments(path: &Path) -> Result<Vec<Fragment>, AnalysisError> {
-    let cols = read_columns(path, &["particles", "mass"])?;
+    let cols = read_columns(
+        path,
+        &[
+            column!(FragmentRow, "particles"),
+            column!(FragmentRow, "mass"),
+        ],
+    )?;
     let mut fragments: Vec<Fragment> = cols[0]
         .iter()
         .zip(&cols[1])
@@ -316,9 +338,16 @@ pub fn read_fragments(path: &Path) -> Result<Vec<Fragment>, AnalysisError> {
     Ok(fragments)
 }
 
-/// D(t) of `timeseries.csv` (columns `time`, `damage`).
+/// D(t) of `timeseries.csv` (columns `time`, `damage`; runs before healing
+/// lack the last columns of [`ImpactTimeseriesRow`]).
 pub fn read_damage_series(path: &Path) -> Result<DamageSeries, AnalysisError> {
-    let mut cols = read_columns(path, &["time", "damage"])?;
+    let mut cols = read_columns(
+        path,
+        &[
+            column!(ImpactTimeseriesRow, "time"),
+            column!(ImpactTimeseriesRow, "damage"),
+        ],
+    )?;
     let damage = cols.pop().unwrap_or_default();
     let time = cols.pop().unwrap_or_default();
     Ok(DamageSeries { time, damage })
@@ -329,22 +358,24 @@ pub fn read_damage_series(path: &Path) -> Result<DamageSeries, AnalysisError> {
 pub fn read_run(location: &RunLocation, contents: Contents) -> Result<Run, AnalysisError> {
     let dir = &location.dir;
     let config = dir.join("config.toml");
-    let summary_path = dir.join("summary.json");
-    let summary: Summary = serde_json::from_str(&read_text(&summary_path)?)
-        .map_err(|e| format_error(&summary_path, e.to_string()))?;
+    let impact: ImpactSummary = read_summary(dir)?;
     // a light copy (`shatter collect --export`) has no config.toml: R and v₀
     // are in the summary
-    let params = match (config.is_file(), summary.radius, summary.velocity) {
-        (false, Some(radius), Some(velocity)) => RunParams { radius, velocity },
-        _ => parse_params(&read_text(&config)?, &config)?,
+    let params = if config.is_file() {
+        parse_params(&read_text(&config)?, &config)?
+    } else {
+        RunParams {
+            radius: impact.radius,
+            velocity: impact.velocity,
+        }
     };
     let fragments = if contents.fragments {
-        read_fragments(&dir.join("fragments.csv"))?
+        read_fragments(&dir.join(FragmentRow::FILE))?
     } else {
         Vec::new()
     };
     let damage_series = if contents.damage_series {
-        read_damage_series(&dir.join("timeseries.csv"))?
+        read_damage_series(&dir.join(ImpactTimeseriesRow::FILE))?
     } else {
         DamageSeries::default()
     };
@@ -353,7 +384,7 @@ pub fn read_run(location: &RunLocation, contents: Contents) -> Result<Run, Analy
         source: location.source.clone(),
         point: location.point,
         params,
-        summary,
+        summary: Summary::from(&impact),
         fragments,
         damage_series,
     })

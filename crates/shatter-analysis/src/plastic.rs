@@ -19,6 +19,8 @@
 use std::path::PathBuf;
 
 use serde::Serialize;
+use shatter_io::column;
+use shatter_io::schema::{FragmentRow, ImpactSummary, Row, Summary, SummaryHead, parse_summary};
 use shatter_stats::histogram::{linear_binned_density, log_binned_density};
 use shatter_stats::powerlaw::{BootstrapOptions, CiMethod, PowerLawOptions, bootstrap_continuous};
 
@@ -69,11 +71,12 @@ pub fn load_plastic_runs(inputs: &[PathBuf]) -> Result<Vec<PlasticRun>, Analysis
     for location in discover(inputs)? {
         let dir = location.dir;
         let summary_path = dir.join("summary.json");
-        let summary: serde_json::Value = serde_json::from_str(&read_text(&summary_path)?)
-            .map_err(|e| format_error(&summary_path, e.to_string()))?;
-        if summary["experiment"].as_str() != Some("impact") {
+        let text = read_text(&summary_path)?;
+        let head = SummaryHead::parse(&text, &summary_path)?;
+        if head.experiment.as_deref() != Some(ImpactSummary::EXPERIMENT) {
             continue;
         }
+        let summary: ImpactSummary = parse_summary(&text, &summary_path)?;
         let config_path = dir.join("config.toml");
         let text = read_text(&config_path)?;
         let params = parse_params(&text, &config_path)?;
@@ -85,13 +88,14 @@ pub fn load_plastic_runs(inputs: &[PathBuf]) -> Result<Vec<PlasticRun>, Analysis
             .and_then(toml::Value::as_str)
             .unwrap_or(NO_PRESET)
             .to_string();
-        let number = |key: &str| -> Result<f64, AnalysisError> {
-            summary[key]
-                .as_f64()
-                .ok_or_else(|| format_error(&summary_path, format!("no number `{key}`")))
-        };
-        let fragments_path = dir.join("fragments.csv");
-        let columns = read_columns(&fragments_path, &["mass", "splash_angle_deg"])?;
+        let fragments_path = dir.join(FragmentRow::FILE);
+        let columns = read_columns(
+            &fragments_path,
+            &[
+                column!(FragmentRow, "mass"),
+                column!(FragmentRow, "splash_angle_deg"),
+            ],
+        )?;
         let mut fragments: Vec<PlasticFragment> = columns[0]
             .iter()
             .zip(&columns[1])
@@ -105,11 +109,11 @@ pub fn load_plastic_runs(inputs: &[PathBuf]) -> Result<Vec<PlasticRun>, Analysis
             preset,
             radius: params.radius,
             velocity: params.velocity,
-            seed: summary["seed"].as_u64().unwrap_or(0),
-            m_max_over_m_tot: number("m_max_over_m_tot")?,
-            m_second_over_m_tot: number("m_second_over_m_tot")?,
-            flattening: summary["flattening"].as_f64().unwrap_or(f64::NAN),
-            healed_beams: summary["healed_beams"].as_f64().unwrap_or(0.0),
+            seed: summary.provenance.seed,
+            m_max_over_m_tot: summary.m_max_over_m_tot,
+            m_second_over_m_tot: summary.m_second_over_m_tot,
+            flattening: summary.flattening.unwrap_or(f64::NAN),
+            healed_beams: summary.healed_beams.map_or(0.0, |n| n as f64),
             fragments,
             dir,
         });

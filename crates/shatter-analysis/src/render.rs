@@ -13,6 +13,8 @@
 use std::path::Path;
 
 use serde::Serialize;
+use shatter_io::column;
+use shatter_io::schema::{FragmentRow, ParticleRow, Row, read_rows};
 
 use crate::error::AnalysisError;
 use crate::input::read_columns;
@@ -173,19 +175,23 @@ pub fn render_run(
     run: &Path,
     options: &RenderOptions,
 ) -> Result<(GreyImage, Vec<RenderedFragment>), AnalysisError> {
-    let cols = read_columns(
-        &run.join("particles.csv"),
-        &["x", "y", "radius", "fragment"],
-    )?;
-    let particles: Vec<ProjectedParticle> = (0..cols[0].len())
-        .map(|i| ProjectedParticle {
-            x: cols[0][i],
-            y: cols[1][i],
-            radius: cols[2][i],
-            fragment: cols[3][i] as u32,
+    let particles: Vec<ProjectedParticle> = read_rows::<ParticleRow>(run)?
+        .into_iter()
+        .map(|p| ProjectedParticle {
+            x: p.x,
+            y: p.y,
+            radius: p.radius,
+            fragment: p.fragment,
         })
         .collect();
-    let frag = read_columns(&run.join("fragments.csv"), &["fragment", "mass"])?;
+    // the columns that a light copy (`shatter collect --export-masses`) keeps
+    let frag = read_columns(
+        &run.join(FragmentRow::FILE),
+        &[
+            column!(FragmentRow, "fragment"),
+            column!(FragmentRow, "mass"),
+        ],
+    )?;
     let mut masses = vec![0.0; frag[0].len()];
     for (id, mass) in frag[0].iter().zip(&frag[1]) {
         let id = *id as usize;

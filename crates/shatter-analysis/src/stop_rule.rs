@@ -16,6 +16,8 @@
 use std::path::Path;
 
 use serde::Serialize;
+use shatter_io::column;
+use shatter_io::schema::{FragmentHistoryRow, ImpactTimeseriesRow, Row, read_rows};
 
 use crate::error::AnalysisError;
 use crate::input::{Run, format_error, read_columns};
@@ -72,22 +74,13 @@ pub struct BreakRateRow {
 
 /// The fragment history of a run directory.
 pub fn read_history(dir: &Path) -> Result<Vec<HistoryRow>, AnalysisError> {
-    let path = dir.join("fragment_history.csv");
-    let cols = read_columns(
-        &path,
-        &[
-            "time",
-            "fragments",
-            "m_max_over_m_tot",
-            "mean_mass_over_m_tot",
-        ],
-    )?;
-    Ok((0..cols[0].len())
-        .map(|i| HistoryRow {
-            time: cols[0][i],
-            fragments: cols[1][i],
-            m_max_over_m_tot: cols[2][i],
-            mean_mass_over_m_tot: cols[3][i],
+    Ok(read_rows::<FragmentHistoryRow>(dir)?
+        .into_iter()
+        .map(|r| HistoryRow {
+            time: r.time,
+            fragments: r.fragments as f64,
+            m_max_over_m_tot: r.m_max_over_m_tot,
+            mean_mass_over_m_tot: r.mean_mass_over_m_tot,
         })
         .collect())
 }
@@ -103,15 +96,23 @@ pub fn stop_rule(
     let mut rows = Vec::new();
     let mut rates_per_run: Vec<Vec<f64>> = Vec::new();
     for run in runs {
-        let series = run.dir.join("timeseries.csv");
-        let cols = read_columns(&series, &["time", "broken_beams", "plate_force"])?;
+        // runs before healing lack the last columns of ImpactTimeseriesRow
+        let series = run.dir.join(ImpactTimeseriesRow::FILE);
+        let cols = read_columns(
+            &series,
+            &[
+                column!(ImpactTimeseriesRow, "time"),
+                column!(ImpactTimeseriesRow, "broken_beams"),
+                column!(ImpactTimeseriesRow, "plate_force"),
+            ],
+        )?;
         let (t, broken, force) = (&cols[0], &cols[1], &cols[2]);
         let end = pulse_end(t, force, PULSE_END_FRACTION)
             .ok_or_else(|| format_error(&series, "no rows"))?;
         let history = read_history(&run.dir)?;
         if history.is_empty() {
             return Err(format_error(
-                &run.dir.join("fragment_history.csv"),
+                &run.dir.join(FragmentHistoryRow::FILE),
                 "no rows: run with output.fragment_interval > 0",
             ));
         }

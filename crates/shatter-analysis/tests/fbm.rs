@@ -13,6 +13,10 @@ use shatter_analysis::fbm::{
     read_avalanches, weibull_damage_at_peak, window_sizes,
 };
 use shatter_analysis::{save, write_csv};
+use shatter_io::rundir::write_json;
+use shatter_io::schema::{
+    FbmAvalanches, FbmPeak, FbmSummary, SCHEMA_VERSION, Sharing, Summary, Thresholds,
+};
 use shatter_stats::powerlaw::sample_discrete;
 use shatter_stats::rng::replica_stream;
 
@@ -26,14 +30,28 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// `config.toml` as `shatter fbm` writes it.
-fn write_config(dir: &Path, fibers: u64, sharing: &str, loading: &str, shape: f64) {
-    let text = format!(
-        "# shatter 0.1.0: the resolved parameters of `shatter fbm`\n\
-         fibers = {fibers}\nsharing = \"{sharing}\"\nloading = \"{loading}\"\nseed = 1\n\n\
-         [thresholds]\ndistribution = \"weibull\"\nscale = 1.0\nshape = {shape:?}\n"
-    );
-    std::fs::write(dir.join("config.toml"), text).unwrap();
+/// The summary of a run of N = `fibers` Weibull fibers (λ = 1, m = `shape`),
+/// its peak σ_c and D there.
+fn summary(fibers: u64, sharing: Sharing, loading: &str, shape: f64, peak: FbmPeak) -> FbmSummary {
+    let mean_field = weibull_damage_at_peak(shape);
+    FbmSummary {
+        schema_version: SCHEMA_VERSION,
+        experiment: FbmSummary::EXPERIMENT.into(),
+        fibers,
+        sharing,
+        loading: loading.into(),
+        thresholds: Thresholds::Weibull { scale: 1.0, shape },
+        seed: 1,
+        avalanches: None,
+        sigma_c: peak.sigma_c,
+        epsilon_c: Some(peak.epsilon_c),
+        damage_at_peak: peak.damage_at_peak,
+        mean_field: FbmPeak {
+            sigma_c: shape.powf(-1.0 / shape) * (1.0 - mean_field),
+            epsilon_c: shape.powf(-1.0 / shape),
+            damage_at_peak: mean_field,
+        },
+    }
 }
 
 /// A load-controlled run: avalanches at increasing loads σ ∈ (0, 1), sizes drawn
@@ -60,18 +78,29 @@ fn load_run(root: &Path, name: &str, sharing: &str, stretches: &[(usize, f64)]) 
         writeln!(csv, "{i},{s},{load},{intact}").unwrap();
     }
     writeln!(csv, "{total},{final_size},1.0,0").unwrap();
-    write_config(&dir, fibers, sharing, "load", 3.0);
-    std::fs::write(
-        dir.join("summary.json"),
-        r#"{"experiment": "fbm", "sigma_c": 1.0}"#,
-    )
-    .unwrap();
+    let sharing = match sharing {
+        "els" => Sharing::Els,
+        _ => Sharing::Lls,
+    };
+    let peak = FbmPeak {
+        sigma_c: 1.0,
+        epsilon_c: 1.0,
+        damage_at_peak: broken as f64 / fibers as f64,
+    };
+    let mut s = summary(fibers, sharing, "load", 3.0, peak);
+    s.avalanches = Some(FbmAvalanches {
+        avalanches: total as u64 + 1,
+        largest_avalanche: sizes.iter().copied().max().unwrap_or(0),
+        final_avalanche: final_size,
+        avalanche_exponent: None,
+    });
+    write_json(&dir.join("summary.json"), &s).unwrap();
     dir
 }
 
 /// A strain-controlled Weibull run (λ = 1): σ(ε) = ε e^(−ε^m), D = 1 − e^(−ε^m)
-/// on 1001 points of [0, 3]; `damage_at_peak` in summary.json if given.
-fn strain_run(root: &Path, shape: f64, damage_at_peak: Option<f64>) -> PathBuf {
+/// on 1001 points of [0, 3]; `damage_at_peak` in summary.json.
+fn strain_run(root: &Path, shape: f64, damage_at_peak: f64) -> PathBuf {
     let dir = root.join(format!("strain-m{shape}"));
     std::fs::create_dir_all(&dir).unwrap();
     let mut csv = std::fs::File::create(dir.join("constitutive.csv")).unwrap();
@@ -82,12 +111,14 @@ fn strain_run(root: &Path, shape: f64, damage_at_peak: Option<f64>) -> PathBuf {
         let s = e * (1.0 - p);
         writeln!(csv, "{e},{s},{p},{s},{p}").unwrap();
     }
-    write_config(&dir, 1_000_000, "els", "strain", shape);
-    let summary = match damage_at_peak {
-        Some(d) => format!(r#"{{"experiment": "fbm", "damage_at_peak": {d}}}"#),
-        None => r#"{"experiment": "fbm"}"#.to_string(),
+    let epsilon_c = shape.powf(-1.0 / shape);
+    let peak = FbmPeak {
+        sigma_c: epsilon_c * (-epsilon_c.powf(shape)).exp(),
+        epsilon_c,
+        damage_at_peak,
     };
-    std::fs::write(dir.join("summary.json"), summary).unwrap();
+    let s = summary(1_000_000, Sharing::Els, "strain", shape, peak);
+    write_json(&dir.join("summary.json"), &s).unwrap();
     dir
 }
 
@@ -214,11 +245,16 @@ fn lls_runs_are_labelled_and_have_no_exact_exponent() {
 fn damage_at_the_peak_of_the_exact_weibull_curve_is_one_minus_exp_of_minus_one_over_m() {
     let root = scratch("damage");
     for m in [2.0, 3.0, 5.0, 10.0, 20.0] {
-        strain_run(&root, m, None);
+        strain_run(&root, m, weibull_damage_at_peak(m));
     }
-    // a run with the exact sample peak in its summary: that value is used
-    strain_run(&root, 1.5, Some(0.5));
-    let runs = load_fbm_runs(std::slice::from_ref(&root)).unwrap();
+    // the exact sample peak of the summary is used
+    strain_run(&root, 1.5, 0.5);
+    let mut runs = load_fbm_runs(std::slice::from_ref(&root)).unwrap();
+    assert!(runs.iter().all(|r| r.damage_at_peak.is_some()));
+    // without it (a run built in memory), the peak of the tabulated curve
+    for r in runs.iter_mut().filter(|r| r.shape != Some(1.5)) {
+        r.damage_at_peak = None;
+    }
     let rows = fbm_damage(&runs).unwrap();
     assert_eq!(
         rows.iter().map(|r| r.shape).collect::<Vec<_>>(),
@@ -250,7 +286,7 @@ fn damage_at_the_peak_of_the_exact_weibull_curve_is_one_minus_exp_of_minus_one_o
 #[test]
 fn a_run_of_the_other_loading_is_refused_with_a_reason() {
     let root = scratch("refuse");
-    strain_run(&root, 3.0, None);
+    strain_run(&root, 3.0, weibull_damage_at_peak(3.0));
     let runs = load_fbm_runs(&[root]).unwrap();
     let err = fbm_avalanches(&runs, &quick()).unwrap_err().to_string();
     assert!(err.contains("load-controlled"), "{err}");

@@ -43,6 +43,21 @@ pub fn non_negative(out: &mut Vec<Invalid>, key: &str, value: f64) {
     }
 }
 
+/// Refuses output limits that would refuse every run: `output.max_snapshots`
+/// below 2 (the first and the last state) and `output.max_rows` below 1.
+pub fn output_limits(out: &mut Vec<Invalid>, max_snapshots: u64, max_rows: u64) {
+    if max_snapshots < 2 {
+        out.push(Invalid::new(
+            "output.max_snapshots",
+            max_snapshots,
+            "an integer >= 2 (the first and the last state)",
+        ));
+    }
+    if max_rows < 1 {
+        out.push(Invalid::new("output.max_rows", max_rows, "an integer >= 1"));
+    }
+}
+
 /// Refuses a Poisson ratio outside (−1, 0.5), the range of an isotropic elastic solid.
 pub fn poisson_ratio(out: &mut Vec<Invalid>, key: &str, value: f64) {
     if !(value > -1.0 && value < 0.5) {

@@ -651,6 +651,9 @@ impl Layers<'_> {
                 }
             }
         }
+        if config.is_some() {
+            self.refine_integer_types::<T>(&merged);
+        }
         if let Some(cfg) = &config {
             for invalid in cfg.validate() {
                 if reported.contains(&invalid.key) {
@@ -674,6 +677,35 @@ impl Layers<'_> {
         match config {
             Some(cfg) if self.problems.is_empty() => Ok(cfg),
             _ => Err(ConfigError::from_problems(self.problems)),
+        }
+    }
+
+    /// An integer key given a wrong type (`quiet_steps = 1.5`) is told the
+    /// range its validation allows (`>= 1`), not only "an integer >= 0": the
+    /// key is tried with 0 in the otherwise valid document, and what the
+    /// validation then says about it is the range.
+    fn refine_integer_types<T>(&mut self, merged: &toml::Table)
+    where
+        T: DeserializeOwned + Validate,
+    {
+        for problem in &mut self.problems {
+            let ConfigError::WrongType { key, expected, .. } = problem else {
+                continue;
+            };
+            if expected != UNSIGNED {
+                continue;
+            }
+            let mut probe = merged.clone();
+            if !set_leaf(&mut probe, key, toml::Value::Integer(0)) {
+                continue;
+            }
+            let rendered = toml::to_string(&probe).expect("a TOML table renders as TOML");
+            let Ok(cfg) = toml::from_str::<T>(&rendered) else {
+                continue;
+            };
+            if let Some(invalid) = cfg.validate().into_iter().find(|i| &i.key == key) {
+                *expected = invalid.allowed;
+            }
         }
     }
 
@@ -839,7 +871,13 @@ fn edit_to_value(value: &toml_edit::Value) -> toml::Value {
         V::Integer(i) => toml::Value::Integer(*i.value()),
         V::Float(f) => toml::Value::Float(*f.value()),
         V::Boolean(b) => toml::Value::Boolean(*b.value()),
-        V::Datetime(d) => toml::Value::Datetime(*d.value()),
+        // toml_edit and toml have their own Datetime types: through the text,
+        // or the text itself if toml does not read it (no key is a datetime).
+        V::Datetime(d) => {
+            let text = d.value().to_string();
+            text.parse()
+                .map_or(toml::Value::String(text), toml::Value::Datetime)
+        }
         V::Array(a) => toml::Value::Array(a.iter().map(edit_to_value).collect()),
         V::InlineTable(t) => toml::Value::Table(
             t.iter()
@@ -987,11 +1025,32 @@ fn find_key_at(
     }
 }
 
+/// What an unsigned integer key expects, before its validation is asked.
+const UNSIGNED: &str = "an integer >= 0";
+
+/// Sets the value of dotted `key` in `merged`, which must exist.
+fn set_leaf(merged: &mut toml::Table, key: &str, value: toml::Value) -> bool {
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let Some(leaf) = parts.pop() else {
+        return false;
+    };
+    let table = parts
+        .into_iter()
+        .try_fold(&mut *merged, |t, name| t.get_mut(name)?.as_table_mut());
+    match table.and_then(|t| t.get_mut(leaf)) {
+        Some(current) => {
+            *current = value;
+            true
+        }
+        None => false,
+    }
+}
+
 /// serde's names of expected types, in words for people.
 fn humanize_expected(expected: &str) -> String {
     match expected {
         "f32" | "f64" => "a number".to_string(),
-        "u8" | "u16" | "u32" | "u64" | "u128" | "usize" => "an integer >= 0".to_string(),
+        "u8" | "u16" | "u32" | "u64" | "u128" | "usize" => UNSIGNED.to_string(),
         "i8" | "i16" | "i32" | "i64" | "i128" | "isize" => "an integer".to_string(),
         "a sequence" => "an array".to_string(),
         "a map" => "a table".to_string(),

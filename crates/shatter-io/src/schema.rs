@@ -16,8 +16,10 @@ use std::io;
 use std::path::Path;
 
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 use shatter_core::events::{BreakEvent, BreakMode};
+/// The types of [`FbmSummary`]'s fields, for readers that match on them.
+pub use shatter_fbm::{Sharing, Thresholds};
 
 use crate::rundir::{CsvTable, Field};
 
@@ -125,6 +127,55 @@ pub trait Row: Serialize + DeserializeOwned {
     const HEADER: &'static [&'static str];
     /// Hands the cells to `f`, in header order.
     fn cells(&self, f: &mut dyn FnMut(Field<'_>));
+}
+
+/// Whether `header` holds `name`; evaluated when compiling by [`column!`].
+pub const fn has_column(header: &[&str], name: &str) -> bool {
+    let name = name.as_bytes();
+    let mut k = 0;
+    while k < header.len() {
+        let h = header[k].as_bytes();
+        if h.len() == name.len() {
+            let mut i = 0;
+            while i < h.len() && h[i] == name[i] {
+                i += 1;
+            }
+            if i == h.len() {
+                return true;
+            }
+        }
+        k += 1;
+    }
+    false
+}
+
+/// The name of a column of a row type, checked by the compiler:
+/// `column!(FragmentRow, "mass")` is `"mass"`, and a name that is not a field
+/// of `FragmentRow` does not compile. For readers that take a few columns of
+/// a table whose copies may be thinned (the light copy of `shatter collect
+/// --export-masses` keeps `fragment,particles,mass` of `fragments.csv`), so
+/// that reading whole rows with [`read_rows`] would refuse them.
+///
+/// ```
+/// use shatter_io::schema::FragmentRow;
+/// assert_eq!(shatter_io::column!(FragmentRow, "mass"), "mass");
+/// ```
+///
+/// ```compile_fail
+/// use shatter_io::schema::FragmentRow;
+/// let _ = shatter_io::column!(FragmentRow, "weight");
+/// ```
+#[macro_export]
+macro_rules! column {
+    ($row:ty, $name:literal) => {{
+        const {
+            assert!(
+                $crate::schema::has_column(<$row as $crate::schema::Row>::HEADER, $name),
+                concat!("no column `", $name, "` in ", stringify!($row))
+            )
+        };
+        $name
+    }};
 }
 
 /// Declares row structs: fields, serde derives, file name and header.
@@ -309,6 +360,70 @@ rows! {
         pub axial_stress: f64,
         pub intact: bool,
     }
+
+    /// One avalanche of a load-controlled `shatter fbm` run (docs/model.md
+    /// §5): its place in the loading, the fibers it broke, the load per fiber
+    /// that triggered it and the fibers left intact after it.
+    pub struct AvalancheRow in "avalanches.csv" {
+        pub index: u64,
+        pub size: u64,
+        pub load: f64,
+        pub intact: u64,
+    }
+
+    /// One point of σ(ε) of a strain-controlled `shatter fbm` run: the
+    /// sample's stress per fiber and damage, and the mean field's.
+    pub struct ConstitutiveRow in "constitutive.csv" {
+        pub strain: f64,
+        pub stress: f64,
+        pub damage: f64,
+        pub stress_analytic: f64,
+        pub damage_analytic: f64,
+    }
+
+    /// One sample of `shatter calibrate tension` (docs/calibration.md): the
+    /// clamp strain and the stress (Pa), the strains measured inside the bar,
+    /// and the beams broken, in all and by stretch.
+    pub struct TensionRow in "tension.csv" {
+        pub step: u64,
+        pub time: f64,
+        pub strain: f64,
+        pub stress: f64,
+        pub axial_strain: f64,
+        pub lateral_strain: f64,
+        pub broken_beams: u64,
+        pub broken_by_stretch: u64,
+    }
+
+    /// One sample of `shatter calibrate wave`: the axial velocity (m/s) at
+    /// the probes at ∓L/4 and at the far end of the bar.
+    pub struct WaveRow in "wave.csv" {
+        pub time: f64,
+        pub near_probe_vx: f64,
+        pub far_probe_vx: f64,
+        pub far_end_vx: f64,
+    }
+
+    /// One sample of `shatter calibrate contact`: plate force (N) and beams
+    /// broken.
+    pub struct ContactRow in "contact.csv" {
+        pub time: f64,
+        pub plate_force: f64,
+        pub broken_beams: u64,
+    }
+
+    /// One height h of `shatter calibrate surface` (m, and over the mean
+    /// particle radius): the particles within h of the first to touch, in
+    /// the impact direction and over many directions (mean and quantiles).
+    pub struct SurfaceRow in "surface.csv" {
+        pub height: f64,
+        pub height_over_radius: f64,
+        pub impact_direction: u64,
+        pub mean: f64,
+        pub p10: u64,
+        pub median: u64,
+        pub p90: u64,
+    }
 }
 
 impl BreakRow {
@@ -420,10 +535,12 @@ pub fn read_rows<R: Row>(dir: &Path) -> Result<Vec<R>, SchemaError> {
     read_rows_from(&dir.join(R::FILE))
 }
 
-/// Every row of the table at `path` as `R`.
+/// Every row of the table at `path` as `R`. A table without a column of
+/// `R` is refused before its rows are read, naming the columns missing; a
+/// bad value names its row and column.
 pub fn read_rows_from<R: Row>(path: &Path) -> Result<Vec<R>, SchemaError> {
     let shown = || path.display().to_string();
-    let mut reader = csv::Reader::from_path(path).map_err(|e| match e.into_kind() {
+    let csv_error = |e: csv::Error| match e.into_kind() {
         csv::ErrorKind::Io(source) => SchemaError::Io {
             path: shown(),
             source,
@@ -432,12 +549,41 @@ pub fn read_rows_from<R: Row>(path: &Path) -> Result<Vec<R>, SchemaError> {
             path: shown(),
             reason: format!("{other:?}"),
         },
-    })?;
+    };
+    let mut reader = csv::Reader::from_path(path).map_err(csv_error)?;
+    let header = reader.headers().map_err(csv_error)?.clone();
+    let missing: Vec<String> = R::HEADER
+        .iter()
+        .filter(|c| !header.iter().any(|h| h == **c))
+        .map(|c| format!("`{c}`"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(SchemaError::Format {
+            path: shown(),
+            reason: format!(
+                "no column{} {} (expected the columns {})",
+                if missing.len() > 1 { "s" } else { "" },
+                missing.join(", "),
+                R::HEADER.join(",")
+            ),
+        });
+    }
     let mut rows = Vec::new();
     for (k, row) in reader.deserialize::<R>().enumerate() {
-        rows.push(row.map_err(|e| SchemaError::Format {
-            path: shown(),
-            reason: format!("row {}: {e}", k + 2),
+        rows.push(row.map_err(|e| {
+            let reason = match e.kind() {
+                csv::ErrorKind::Deserialize { err, .. } => {
+                    match err.field().and_then(|f| header.get(f as usize)) {
+                        Some(column) => format!("row {}: `{column}`: {}", k + 2, err.kind()),
+                        None => format!("row {}: {}", k + 2, err.kind()),
+                    }
+                }
+                _ => format!("row {}: {e}", k + 2),
+            };
+            SchemaError::Format {
+                path: shown(),
+                reason,
+            }
         })?);
     }
     Ok(rows)
@@ -453,21 +599,37 @@ pub fn read_summary<S: Summary>(dir: &Path) -> Result<S, SchemaError> {
     parse_summary(&text, &path)
 }
 
+/// What every summary says of itself: its layout and its experiment. Lets a
+/// reader of several experiments pick the summary type (or skip the run).
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
+pub struct SummaryHead {
+    /// [`SCHEMA_VERSION`] of the writer (1 before the field existed).
+    #[serde(default = "unversioned")]
+    pub schema_version: u32,
+    /// `impact`, `bend`, `fbm`, … (absent in some early summaries).
+    #[serde(default)]
+    pub experiment: Option<String>,
+}
+
+impl SummaryHead {
+    /// The head of the summary text read from `path`, its version checked.
+    pub fn parse(text: &str, path: &Path) -> Result<SummaryHead, SchemaError> {
+        let head: SummaryHead = serde_json::from_str(text).map_err(|e| SchemaError::Format {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        check_version(path, head.schema_version)?;
+        Ok(head)
+    }
+}
+
 /// Parses the text of a summary read from `path` and checks its schema version.
 pub fn parse_summary<S: Summary>(text: &str, path: &Path) -> Result<S, SchemaError> {
-    #[derive(Deserialize)]
-    struct Head {
-        #[serde(default = "unversioned")]
-        schema_version: u32,
-        #[serde(default)]
-        experiment: Option<String>,
-    }
     let format = |reason: String| SchemaError::Format {
         path: path.display().to_string(),
         reason,
     };
-    let head: Head = serde_json::from_str(text).map_err(|e| format(e.to_string()))?;
-    check_version(path, head.schema_version)?;
+    let head = SummaryHead::parse(text, path)?;
     match head.experiment.as_deref() {
         Some(e) if e != S::EXPERIMENT => {
             return Err(format(format!(
@@ -658,6 +820,96 @@ impl Summary for BendSummary {
     const EXPERIMENT: &'static str = "bend";
 }
 
+/// `summary.json` of `shatter fbm` (docs/experiments.md, part D).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FbmSummary {
+    /// [`SCHEMA_VERSION`] of the writer.
+    #[serde(default = "unversioned")]
+    pub schema_version: u32,
+    /// `fbm`.
+    pub experiment: String,
+    /// Number of fibers N.
+    pub fibers: u64,
+    pub sharing: Sharing,
+    /// `load` (`avalanches.csv`) or `strain` (`constitutive.csv`).
+    pub loading: String,
+    pub thresholds: Thresholds,
+    pub seed: u64,
+    /// The avalanches of a load-controlled run (none under strain control).
+    #[serde(flatten)]
+    pub avalanches: Option<FbmAvalanches>,
+    /// The peak of the run: largest load per fiber σ_c, its strain ε_c
+    /// (none under LLS load control: only ELS fibers share one strain) and
+    /// the damage there.
+    pub sigma_c: f64,
+    pub epsilon_c: Option<f64>,
+    pub damage_at_peak: f64,
+    /// The same of the mean field (docs/model.md §5).
+    pub mean_field: FbmPeak,
+}
+
+impl Summary for FbmSummary {
+    const EXPERIMENT: &'static str = "fbm";
+}
+
+/// The avalanches of a load-controlled fiber bundle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FbmAvalanches {
+    /// Avalanches, the final one included.
+    pub avalanches: u64,
+    /// The largest before the final one.
+    pub largest_avalanche: u64,
+    /// The final avalanche, which breaks the bundle.
+    pub final_avalanche: u64,
+    /// The size exponent of the avalanches before the final one (none when
+    /// too few for a tail).
+    pub avalanche_exponent: Option<FbmExponent>,
+}
+
+/// The avalanche-size exponent α of P(Δ) ∝ Δ^(−α), the estimate of `shatter
+/// analyze fbm-avalanches` (docs/experiments.md D1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FbmExponent {
+    pub alpha: f64,
+    /// Standard error of α (NaN, written `null`, where the likelihood is flat).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub error: f64,
+    /// Bootstrap interval of α at `ci_level` (NaN without replicas).
+    #[serde(deserialize_with = "pair_or_nan")]
+    pub ci: [f64; 2],
+    pub ci_level: f64,
+    /// Lower end of the tail, and the avalanches in it.
+    pub x_min: f64,
+    pub tail: u64,
+    /// Kolmogorov–Smirnov distance of the fit.
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub ks: f64,
+    pub bootstrap_replicas: u64,
+    pub bootstrap_seed: u64,
+    pub min_tail: u64,
+    /// The estimator, in words.
+    pub method: String,
+}
+
+/// The peak of σ(ε) of a fiber bundle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FbmPeak {
+    pub sigma_c: f64,
+    pub epsilon_c: f64,
+    pub damage_at_peak: f64,
+}
+
+/// A number that JSON may hold as `null`: serde_json writes a NaN so.
+fn f64_or_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// Two numbers of [`f64_or_nan`].
+fn pair_or_nan<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    let [a, b] = <[Option<f64>; 2]>::deserialize(d)?;
+    Ok([a.unwrap_or(f64::NAN), b.unwrap_or(f64::NAN)])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -722,6 +974,107 @@ mod tests {
         let message = e.to_string();
         assert!(message.contains("version 99"), "{message}");
         assert!(message.contains("x/summary.json"), "{message}");
+    }
+
+    #[test]
+    fn column_names_are_checked_against_the_header() {
+        assert!(has_column(FragmentRow::HEADER, "splash_angle_deg"));
+        assert!(!has_column(FragmentRow::HEADER, "splash_angle"));
+        assert!(!has_column(FragmentRow::HEADER, ""));
+        assert_eq!(crate::column!(FragmentRow, "mass"), "mass");
+    }
+
+    #[test]
+    fn a_table_without_a_column_is_refused_by_name() {
+        let dir =
+            std::env::temp_dir().join(format!("shatter-schema-columns-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(HealRow::FILE);
+        std::fs::write(&path, "step,time,i,beam,extra\n1,0.5,2,3,x\n").unwrap();
+        let e = read_rows::<HealRow>(&dir).unwrap_err().to_string();
+        assert!(e.contains("no column `j`"), "{e}");
+        // extra columns are fine; a bad value names its row and column
+        std::fs::write(&path, "step,time,i,j,beam,extra\n1,0.5,2,3,x,y\n").unwrap();
+        let e = read_rows::<HealRow>(&dir).unwrap_err().to_string();
+        assert!(e.contains("row 2: `beam`"), "{e}");
+        std::fs::write(&path, "extra,step,time,i,j,beam\ny,1,0.5,2,3,4\n").unwrap();
+        let rows = read_rows::<HealRow>(&dir).unwrap();
+        assert_eq!((rows[0].step, rows[0].beam), (1, 4));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    fn fbm_summary() -> FbmSummary {
+        FbmSummary {
+            schema_version: SCHEMA_VERSION,
+            experiment: "fbm".into(),
+            fibers: 1000,
+            sharing: Sharing::Lls,
+            loading: "load".into(),
+            thresholds: Thresholds::Uniform {
+                low: 0.0,
+                high: 1.0,
+            },
+            seed: 3,
+            avalanches: Some(FbmAvalanches {
+                avalanches: 400,
+                largest_avalanche: 30,
+                final_avalanche: 200,
+                avalanche_exponent: None,
+            }),
+            sigma_c: 0.2,
+            epsilon_c: None,
+            damage_at_peak: 0.3,
+            mean_field: FbmPeak {
+                sigma_c: 0.25,
+                epsilon_c: 0.5,
+                damage_at_peak: 0.5,
+            },
+        }
+    }
+
+    #[test]
+    fn fbm_summaries_of_both_loadings_read_back() {
+        let path = Path::new("summary.json");
+        let load = fbm_summary();
+        let text = serde_json::to_string(&load).unwrap();
+        // a failed fit and the strain of an LLS bundle are written as null
+        assert!(text.contains(r#""avalanche_exponent":null"#), "{text}");
+        assert!(text.contains(r#""epsilon_c":null"#), "{text}");
+        assert_eq!(parse_summary::<FbmSummary>(&text, path).unwrap(), load);
+        // strain control: no avalanche keys at all
+        let strain = FbmSummary {
+            loading: "strain".into(),
+            avalanches: None,
+            epsilon_c: Some(0.5),
+            ..fbm_summary()
+        };
+        let text = serde_json::to_string(&strain).unwrap();
+        assert!(!text.contains("avalanche"), "{text}");
+        assert_eq!(parse_summary::<FbmSummary>(&text, path).unwrap(), strain);
+    }
+
+    #[test]
+    fn an_exponent_without_errors_reads_back_as_nan() {
+        let mut s = fbm_summary();
+        let exponent = FbmExponent {
+            alpha: 2.5,
+            error: f64::NAN,
+            ci: [f64::NAN, f64::NAN],
+            ci_level: 0.95,
+            x_min: 3.0,
+            tail: 100,
+            ks: 0.01,
+            bootstrap_replicas: 0,
+            bootstrap_seed: 1,
+            min_tail: 50,
+            method: "test".into(),
+        };
+        s.avalanches.as_mut().unwrap().avalanche_exponent = Some(exponent);
+        let text = serde_json::to_string(&s).unwrap();
+        let back: FbmSummary = parse_summary(&text, Path::new("s.json")).unwrap();
+        let e = back.avalanches.unwrap().avalanche_exponent.unwrap();
+        assert_eq!((e.alpha, e.tail), (2.5, 100));
+        assert!(e.error.is_nan() && e.ci.iter().all(|c| c.is_nan()));
     }
 
     #[test]

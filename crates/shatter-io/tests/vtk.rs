@@ -424,12 +424,14 @@ fn check_vtk(python: &str, run: &Path, options: &[&str]) -> std::process::Output
         .expect("cannot start $SHATTER_PYTHON")
 }
 
+/// Ignored by a plain `cargo test`; `-- --include-ignored` (what `.ci/run`
+/// calls) runs it, and it fails when `SHATTER_PYTHON` is not set.
 #[test]
+#[ignore = "needs SHATTER_PYTHON, a Python with scripts/requirements-ci.txt (.ci/run sets it)"]
 fn meshio_reads_the_run_directory() {
-    let Ok(python) = std::env::var("SHATTER_PYTHON") else {
-        eprintln!("skipped: set SHATTER_PYTHON to a Python with scripts/requirements-ci.txt");
-        return;
-    };
+    let python = std::env::var("SHATTER_PYTHON").expect(
+        "SHATTER_PYTHON is not set: this test needs a Python with scripts/requirements-ci.txt",
+    );
     let run = scratch_dir("meshio-run");
     write_sample_run(&run);
     let expectations = [

@@ -190,7 +190,7 @@ pub struct AnalyzeArgs {
 
 pub(crate) fn fail(e: AnalysisError) -> Failure {
     match e {
-        AnalysisError::NotARun { .. } => Failure::input(e.to_string()),
+        AnalysisError::NotARun { .. } | AnalysisError::Schema(_) => Failure::input(e.to_string()),
         AnalysisError::Io { ref source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
             Failure::input(e.to_string())
         }

@@ -16,7 +16,8 @@ use shatter_3d::config::ImpactConfig;
 use shatter_3d::impact::packing_params;
 use shatter_3d::packing::fibonacci_directions;
 use shatter_io::config::to_resolved_toml;
-use shatter_io::rundir::{CsvTable, Field, RunDir, write_atomic, write_json};
+use shatter_io::rundir::{RunDir, write_atomic, write_json};
+use shatter_io::schema::{ContactRow, RowWriter, SurfaceRow, TensionRow, WaveRow};
 
 use crate::driver::default_out;
 use crate::impact_run::{build_impact, load_config};
@@ -190,19 +191,7 @@ fn tension(
             threshold_words(cfg)
         );
     }
-    let mut table = CsvTable::create(
-        &dir.path("tension.csv"),
-        &[
-            "step",
-            "time",
-            "strain",
-            "stress",
-            "axial_strain",
-            "lateral_strain",
-            "broken_beams",
-            "broken_by_stretch",
-        ],
-    )?;
+    let mut table = RowWriter::<TensionRow>::create(dir.root())?;
     let expected_time = params.max_strain * t.initial_separation() / (2.0 * params.clamp_speed);
     let progress = Progress::new(quiet, expected_time, "tension");
     let beams = bonds.len().max(1) as f64;
@@ -210,16 +199,16 @@ fn tension(
     let samples = t
         .run(|s| {
             if io_error.is_none()
-                && let Err(e) = table.row(&[
-                    Field::U64(s.step),
-                    Field::F64(s.time),
-                    Field::F64(s.strain),
-                    Field::F64(s.stress),
-                    Field::F64(s.axial_strain),
-                    Field::F64(s.lateral_strain),
-                    Field::U64(s.broken as u64),
-                    Field::U64(s.broken_by_stretch as u64),
-                ])
+                && let Err(e) = table.write(&TensionRow {
+                    step: s.step,
+                    time: s.time,
+                    strain: s.strain,
+                    stress: s.stress,
+                    axial_strain: s.axial_strain,
+                    lateral_strain: s.lateral_strain,
+                    broken_beams: s.broken as u64,
+                    broken_by_stretch: s.broken_by_stretch as u64,
+                })
             {
                 io_error = Some(e);
             }
@@ -301,19 +290,16 @@ fn wave(
             params.amplitude
         );
     }
-    let mut table = CsvTable::create(
-        &dir.path("wave.csv"),
-        &["time", "near_probe_vx", "far_probe_vx", "far_end_vx"],
-    )?;
+    let mut table = RowWriter::<WaveRow>::create(dir.root())?;
     let mut io_error = None;
     let (r, _) = wave_speed(cfg, &packing, &bonds, bar, params, |s| {
         if io_error.is_none()
-            && let Err(e) = table.row(&[
-                Field::F64(s.time),
-                Field::F64(s.near_probe),
-                Field::F64(s.far_probe),
-                Field::F64(s.far_end),
-            ])
+            && let Err(e) = table.write(&WaveRow {
+                time: s.time,
+                near_probe_vx: s.near_probe,
+                far_probe_vx: s.far_probe,
+                far_end_vx: s.far_end,
+            })
         {
             io_error = Some(e);
         }
@@ -372,21 +358,18 @@ fn contact(
             }
         );
     }
-    let mut table = CsvTable::create(
-        &dir.path("contact.csv"),
-        &["time", "plate_force", "broken_beams"],
-    )?;
+    let mut table = RowWriter::<ContactRow>::create(dir.root())?;
     let progress = Progress::new(quiet, params.max_time, "contact");
     let beams = impact.solid.beams.len().max(1) as f64;
     let mut io_error = None;
     let mut count = 0u64;
     let (r, _) = contact_time(&mut impact, params, |s| {
         if io_error.is_none()
-            && let Err(e) = table.row(&[
-                Field::F64(s.time),
-                Field::F64(s.plate_force),
-                Field::U64(s.broken as u64),
-            ])
+            && let Err(e) = table.write(&ContactRow {
+                time: s.time,
+                plate_force: s.plate_force,
+                broken_beams: s.broken as u64,
+            })
         {
             io_error = Some(e);
         }
@@ -479,18 +462,7 @@ fn surface(
         );
         println!("     h (µm)   h/r   impact   mean   10 %  median  90 %");
     }
-    let mut table = CsvTable::create(
-        &dir.path("surface.csv"),
-        &[
-            "height",
-            "height_over_radius",
-            "impact_direction",
-            "mean",
-            "p10",
-            "median",
-            "p90",
-        ],
-    )?;
+    let mut table = RowWriter::<SurfaceRow>::create(dir.root())?;
     let mut rows = Vec::new();
     for (k, counts) in per_height.iter_mut().enumerate() {
         counts.sort_unstable();
@@ -500,15 +472,16 @@ fn surface(
             quantile(counts, 0.5),
             quantile(counts, 0.9),
         );
-        table.row(&[
-            Field::F64(heights[k]),
-            Field::F64(SURFACE_HEIGHTS[k]),
-            Field::U64(impact[k] as u64),
-            Field::F64(mean),
-            Field::U64(p10 as u64),
-            Field::U64(p50 as u64),
-            Field::U64(p90 as u64),
-        ])?;
+        let row = SurfaceRow {
+            height: heights[k],
+            height_over_radius: SURFACE_HEIGHTS[k],
+            impact_direction: impact[k] as u64,
+            mean,
+            p10: p10 as u64,
+            median: p50 as u64,
+            p90: p90 as u64,
+        };
+        table.write(&row)?;
         if !quiet {
             println!(
                 "  {:9.1} {:5.2} {:8} {:6.1} {:6} {:6} {:6}",
@@ -521,15 +494,7 @@ fn surface(
                 p90
             );
         }
-        rows.push(json!({
-            "height": heights[k],
-            "height_over_radius": SURFACE_HEIGHTS[k],
-            "impact_direction": impact[k],
-            "mean": mean,
-            "p10": p10,
-            "median": p50,
-            "p90": p90,
-        }));
+        rows.push(row);
     }
     table.flush()?;
     Ok(json!({

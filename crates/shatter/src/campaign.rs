@@ -16,4 +16,5 @@ mod spec;
 mod sweep;
 
 pub use collect::{CollectArgs, collect};
+pub use spec::Campaign;
 pub use sweep::{SweepArgs, sweep};

@@ -84,6 +84,11 @@ pub trait Experiment: Sized + Send + Serialize + DeserializeOwned {
     fn dt(&self) -> f64;
     /// The limit of simulated time, for the progress bar (s).
     fn max_time(&self) -> f64;
+    /// Whether the run usually goes on to [`Experiment::max_time`]: then the
+    /// progress bar fills towards it, else it is a spinner.
+    fn runs_to_max_time(&self) -> bool {
+        true
+    }
     /// The damage shown by the progress bar.
     fn damage(&self) -> f64;
     /// Steps between the rows of the time series.
@@ -216,20 +221,18 @@ pub struct Signals(Arc<AtomicUsize>);
 
 impl Signals {
     /// Catches SIGINT and SIGTERM: the first asks the run to stop after the
-    /// step; a second SIGINT ends the process at once (exit 130).
+    /// step; a second SIGINT (Ctrl-C twice) ends the process at once (exit
+    /// 130). A repeated SIGTERM changes nothing, so that a signal sent to the
+    /// run and to its process group alike still ends with a checkpoint.
     pub fn install() -> Signals {
         let caught = Arc::new(AtomicUsize::new(0));
         #[cfg(unix)]
         {
             use signal_hook::consts::{SIGINT, SIGTERM};
+            let again = Arc::new(std::sync::atomic::AtomicBool::new(false));
+            let _ = signal_hook::flag::register_conditional_shutdown(SIGINT, 130, again.clone());
+            let _ = signal_hook::flag::register(SIGINT, again);
             for signal in [SIGINT, SIGTERM] {
-                let again = Arc::new(std::sync::atomic::AtomicBool::new(false));
-                let _ = signal_hook::flag::register_conditional_shutdown(
-                    signal,
-                    128 + signal,
-                    again.clone(),
-                );
-                let _ = signal_hook::flag::register(signal, again);
                 let _ = signal_hook::flag::register_usize(signal, caught.clone(), signal as usize);
             }
         }
@@ -321,7 +324,11 @@ fn drive<E: Experiment>(
     let vtk = dir.subdir("vtk")?;
     let series_every = experiment.series_every();
     let snapshot_every = experiment.snapshot_every();
-    let progress = Progress::new(quiet, experiment.max_time(), E::NAME);
+    let progress = if experiment.runs_to_max_time() {
+        Progress::new(quiet, experiment.max_time(), E::NAME)
+    } else {
+        Progress::open_ended(quiet, E::NAME)
+    };
     let loop_start = Instant::now();
     let first_step = experiment.steps();
     let mut stop = None;

@@ -5,25 +5,19 @@
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
-use serde_json::json;
 use shatter_analysis::fbm::{EXPONENT_METHOD, ExponentOptions, avalanche_exponent};
 use shatter_fbm::strain::{
     Peak, analytic_curve, analytic_peak, sample_curve, sample_peak, strain_grid,
 };
 use shatter_fbm::{Avalanche, Sharing, Thresholds, els, lls, sort_thresholds};
-use shatter_io::rundir::{CsvTable, Field, RunDir, write_atomic, write_json};
+use shatter_io::rundir::{RunDir, write_atomic, write_json};
+use shatter_io::schema::{
+    AvalancheRow, ConstitutiveRow, FbmAvalanches, FbmExponent, FbmPeak, FbmSummary, RowWriter,
+    SCHEMA_VERSION, Summary,
+};
 
 use crate::Failure;
 use crate::driver::default_out;
-
-pub const AVALANCHES_HEADER: &[&str] = &["index", "size", "load", "intact"];
-pub const CONSTITUTIVE_HEADER: &[&str] = &[
-    "strain",
-    "stress",
-    "damage",
-    "stress_analytic",
-    "damage_analytic",
-];
 
 /// Points of the strain grid of `constitutive.csv`, from 0 to the largest threshold.
 const STRAIN_POINTS: usize = 1001;
@@ -62,7 +56,7 @@ pub enum ThresholdsArg {
 #[derive(clap::Args, Debug, Clone)]
 pub struct FbmArgs {
     /// Number of fibers N (>= 1; `1e6` is accepted).
-    #[arg(long, default_value = "1000000", value_parser = parse_count)]
+    #[arg(long, default_value = "1000000", allow_negative_numbers = true, value_parser = parse_count)]
     pub fibers: usize,
     /// Load sharing rule.
     #[arg(long, value_enum, default_value_t = SharingArg::Els)]
@@ -74,16 +68,16 @@ pub struct FbmArgs {
     #[arg(long, value_enum, default_value_t = ThresholdsArg::Weibull)]
     pub thresholds: ThresholdsArg,
     /// Weibull shape m > 0 [default: 3].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub shape: Option<f64>,
     /// Weibull scale λ > 0 [default: 1].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub scale: Option<f64>,
     /// Uniform thresholds on [a, b], 0 <= a < b [default: 0,1].
     #[arg(long, value_name = "A,B")]
     pub uniform_range: Option<String>,
     /// Seed of the run's random streams.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = crate::limits::parse_seed)]
     pub seed: u64,
     /// Output run directory (default: runs/fbm-<time>).
     #[arg(long, short)]
@@ -106,7 +100,7 @@ fn parse_count(text: &str) -> Result<usize, String> {
             Ok(x as usize)
         }
         _ => Err(format!(
-            "`{text}` is not a whole number of fibers (e.g. 100000 or 1e5)"
+            "`{text}` is not a whole number of fibers: expected an integer between 1 and {MAX_FIBERS} (e.g. 100000 or 1e5)"
         )),
     }
 }
@@ -215,7 +209,7 @@ fn load_controlled(
     cfg: &FbmConfig,
     mut thresholds: Vec<f64>,
     dir: &RunDir,
-) -> Result<serde_json::Value, Failure> {
+) -> Result<FbmSummary, Failure> {
     let n = cfg.fibers;
     let (avalanches, peak): (Vec<Avalanche>, Option<Peak>) = match cfg.sharing {
         Sharing::Els => {
@@ -228,14 +222,14 @@ fn load_controlled(
         // The ring order of the thresholds matters: no sorting.
         Sharing::Lls => (lls::avalanches_ring(&thresholds).avalanches, None),
     };
-    let mut table = CsvTable::create(&dir.path("avalanches.csv"), AVALANCHES_HEADER)?;
+    let mut table = RowWriter::<AvalancheRow>::create(dir.root())?;
     for a in &avalanches {
-        table.row(&[
-            Field::from(a.index),
-            a.size.into(),
-            a.load.into(),
-            a.intact.into(),
-        ])?;
+        table.write(&AvalancheRow {
+            index: a.index as u64,
+            size: a.size as u64,
+            load: a.load,
+            intact: a.intact as u64,
+        })?;
     }
     table.finish()?;
 
@@ -252,126 +246,136 @@ fn load_controlled(
     let sizes: Vec<u64> = before_failure.iter().map(|a| a.size as u64).collect();
     let exponent_options = ExponentOptions::default();
     let exponent = avalanche_exponent(&sizes, &exponent_options).ok();
-    let mean_field = analytic_peak(&cfg.thresholds);
-    Ok(json!({
-        "experiment": "fbm",
-        "fibers": n,
-        "sharing": cfg.sharing.name(),
-        "loading": "load",
-        "thresholds": cfg.thresholds,
-        "seed": cfg.seed,
-        "avalanches": avalanches.len(),
-        "largest_avalanche": largest,
-        "final_avalanche": last.size,
-        "sigma_c": sigma_c,
+    Ok(FbmSummary {
+        avalanches: Some(FbmAvalanches {
+            avalanches: avalanches.len() as u64,
+            largest_avalanche: largest as u64,
+            final_avalanche: last.size as u64,
+            avalanche_exponent: exponent.map(|fit| FbmExponent {
+                alpha: fit.alpha,
+                error: fit.alpha_err,
+                ci: [fit.ci.0, fit.ci.1],
+                ci_level: fit.ci_level,
+                x_min: fit.x_min,
+                tail: fit.n_tail as u64,
+                ks: fit.ks,
+                bootstrap_replicas: exponent_options.bootstrap.replicas as u64,
+                bootstrap_seed: exponent_options.bootstrap.seed,
+                min_tail: exponent_options.min_tail as u64,
+                method: format!("{EXPONENT_METHOD}; final avalanche excluded"),
+            }),
+        }),
+        sigma_c,
         // Fibers share one strain only under ELS.
-        "epsilon_c": peak.map(|p| p.strain),
-        "damage_at_peak": damage_at_peak,
-        "mean_field": peak_json(&mean_field),
-        "avalanche_exponent": exponent.map(|fit| json!({
-            "alpha": fit.alpha,
-            "error": fit.alpha_err,
-            "ci": [fit.ci.0, fit.ci.1],
-            "ci_level": fit.ci_level,
-            "x_min": fit.x_min,
-            "tail": fit.n_tail,
-            "ks": fit.ks,
-            "bootstrap_replicas": exponent_options.bootstrap.replicas,
-            "bootstrap_seed": exponent_options.bootstrap.seed,
-            "min_tail": exponent_options.min_tail,
-            "method": format!("{EXPONENT_METHOD}; final avalanche excluded"),
-        })),
-    }))
+        epsilon_c: peak.map(|p| p.strain),
+        damage_at_peak,
+        ..summary_of(cfg)
+    })
+}
+
+/// The summary of a run of `cfg` without its results, which the loading
+/// fills in.
+fn summary_of(cfg: &FbmConfig) -> FbmSummary {
+    FbmSummary {
+        schema_version: SCHEMA_VERSION,
+        experiment: FbmSummary::EXPERIMENT.into(),
+        fibers: cfg.fibers as u64,
+        sharing: cfg.sharing,
+        loading: match cfg.loading {
+            Loading::Load => "load",
+            Loading::Strain => "strain",
+        }
+        .into(),
+        thresholds: cfg.thresholds,
+        seed: cfg.seed,
+        avalanches: None,
+        sigma_c: f64::NAN,
+        epsilon_c: None,
+        damage_at_peak: f64::NAN,
+        mean_field: mean_field(&analytic_peak(&cfg.thresholds)),
+    }
 }
 
 fn strain_controlled(
     cfg: &FbmConfig,
     mut thresholds: Vec<f64>,
     dir: &RunDir,
-) -> Result<serde_json::Value, Failure> {
+) -> Result<FbmSummary, Failure> {
     sort_thresholds(&mut thresholds);
     let max_strain = *thresholds.last().expect("N >= 1");
     let grid = strain_grid(max_strain, STRAIN_POINTS);
     let sample = sample_curve(&thresholds, &grid);
     let analytic = analytic_curve(&cfg.thresholds, &grid);
-    let mut table = CsvTable::create(&dir.path("constitutive.csv"), CONSTITUTIVE_HEADER)?;
+    let mut table = RowWriter::<ConstitutiveRow>::create(dir.root())?;
     for (s, a) in sample.iter().zip(&analytic) {
-        table.row(&[
-            Field::from(s.strain),
-            s.stress.into(),
-            s.damage.into(),
-            a.stress.into(),
-            a.damage.into(),
-        ])?;
+        table.write(&ConstitutiveRow {
+            strain: s.strain,
+            stress: s.stress,
+            damage: s.damage,
+            stress_analytic: a.stress,
+            damage_analytic: a.damage,
+        })?;
     }
     table.finish()?;
     let peak = sample_peak(&thresholds);
-    Ok(json!({
-        "experiment": "fbm",
-        "fibers": cfg.fibers,
-        "sharing": cfg.sharing.name(),
-        "loading": "strain",
-        "thresholds": cfg.thresholds,
-        "seed": cfg.seed,
-        "sigma_c": peak.stress,
-        "epsilon_c": peak.strain,
-        "damage_at_peak": peak.damage,
-        "mean_field": peak_json(&analytic_peak(&cfg.thresholds)),
-    }))
-}
-
-fn peak_json(peak: &Peak) -> serde_json::Value {
-    json!({
-        "sigma_c": peak.stress,
-        "epsilon_c": peak.strain,
-        "damage_at_peak": peak.damage,
+    Ok(FbmSummary {
+        sigma_c: peak.stress,
+        epsilon_c: Some(peak.strain),
+        damage_at_peak: peak.damage,
+        ..summary_of(cfg)
     })
 }
 
-fn print_summary(s: &serde_json::Value, dir: &Path) {
-    let number = |key: &str| s[key].as_f64().unwrap_or(f64::NAN);
-    let mean_field = |key: &str| s["mean_field"][key].as_f64().unwrap_or(f64::NAN);
+fn mean_field(peak: &Peak) -> FbmPeak {
+    FbmPeak {
+        sigma_c: peak.stress,
+        epsilon_c: peak.strain,
+        damage_at_peak: peak.damage,
+    }
+}
+
+fn print_summary(s: &FbmSummary, dir: &Path) {
+    let distribution = match s.thresholds {
+        Thresholds::Weibull { .. } => "weibull",
+        Thresholds::Uniform { .. } => "uniform",
+    };
     println!(
-        "fbm: {} fibers, {} sharing, {} control, {} thresholds",
-        s["fibers"],
-        s["sharing"].as_str().unwrap_or("?"),
-        s["loading"].as_str().unwrap_or("?"),
-        s["thresholds"]["distribution"].as_str().unwrap_or("?")
+        "fbm: {} fibers, {} sharing, {} control, {distribution} thresholds",
+        s.fibers,
+        s.sharing.name(),
+        s.loading
     );
-    if s["loading"] == "load" {
+    if let Some(a) = &s.avalanches {
         println!(
             "  avalanches           {} (largest before failure {}, final {})",
-            s["avalanches"], s["largest_avalanche"], s["final_avalanche"]
+            a.avalanches, a.largest_avalanche, a.final_avalanche
         );
-        let e = &s["avalanche_exponent"];
-        let number = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
-        match e["alpha"].as_f64() {
-            Some(alpha) => println!(
-                "  size exponent        {alpha:.3}, {:.0} % CI [{:.3}, {:.3}] (Δ >= {:.0}, {} avalanches)",
-                100.0 * number(&e["ci_level"]),
-                number(&e["ci"][0]),
-                number(&e["ci"][1]),
-                number(&e["x_min"]),
-                e["tail"]
+        match &a.avalanche_exponent {
+            Some(e) => println!(
+                "  size exponent        {:.3}, {:.0} % CI [{:.3}, {:.3}] (Δ >= {:.0}, {} avalanches)",
+                e.alpha,
+                100.0 * e.ci_level,
+                e.ci[0],
+                e.ci[1],
+                e.x_min,
+                e.tail
             ),
             None => println!("  size exponent        (too few avalanches for a power-law fit)"),
         }
     }
     println!(
         "  sigma_c              {:.6} (mean field {:.6})",
-        number("sigma_c"),
-        mean_field("sigma_c")
+        s.sigma_c, s.mean_field.sigma_c
     );
-    if let Some(eps) = s["epsilon_c"].as_f64() {
+    if let Some(eps) = s.epsilon_c {
         println!(
             "  epsilon_c            {eps:.6} (mean field {:.6})",
-            mean_field("epsilon_c")
+            s.mean_field.epsilon_c
         );
     }
     println!(
         "  damage at peak       {:.6} (mean field {:.6})",
-        number("damage_at_peak"),
-        mean_field("damage_at_peak")
+        s.damage_at_peak, s.mean_field.damage_at_peak
     );
     println!("  run directory        {}", dir.display());
 }

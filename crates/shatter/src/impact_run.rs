@@ -243,6 +243,11 @@ impl Experiment for ImpactRun {
         self.impact.config.run.max_time
     }
 
+    /// An impact stops when breaking has ceased, usually long before `run.max_time`.
+    fn runs_to_max_time(&self) -> bool {
+        false
+    }
+
     fn damage(&self) -> f64 {
         self.impact.damage()
     }

@@ -7,6 +7,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use shatter_io::rundir::write_json;
+use shatter_io::schema::{BendSummary, Cost, Provenance, SCHEMA_VERSION};
+
 mod common;
 use common::{Scratch, shatter};
 
@@ -135,15 +138,64 @@ fn write_run(dir: &Path, m: f64, seed: u64) {
     }
     std::fs::write(dir.join("timeseries.csv"), ts).unwrap();
     let damage = 0.1 + 0.5 * m.powf(-0.8) + if seed.is_multiple_of(2) { 0.01 } else { -0.01 };
-    let summary = serde_json::json!({
-        "experiment": "bend", "seed": seed, "dt": dt, "t_corr": 10.0 * dt,
-        "peak_force": 100.0, "peak_time": 6e-5, "peak_step": 6000,
-        "damage_before_peak": damage, "interface_beams": BEAMS,
-        "stop_reason": "cut_through", "last_break_time": step as f64 * dt,
-        "limit": "stretching", "weibull_shape": m, "cell_size": L_P,
-        "length": 40.0 * L_P, "depth": depth,
-    });
-    std::fs::write(dir.join("summary.json"), summary.to_string()).unwrap();
+    let summary = BendSummary {
+        provenance: Provenance {
+            shatter_version: "0.1.0".into(),
+            shatter_commit: None,
+            schema_version: SCHEMA_VERSION,
+            experiment: "bend".into(),
+            seed,
+            stop_reason: "cut_through".into(),
+            steps: step,
+            time: step as f64 * dt,
+            dt,
+        },
+        limit: "stretching".into(),
+        weibull_shape: m,
+        cell_size: L_P,
+        length: 40.0 * L_P,
+        depth,
+        omega_max: 1e7,
+        polygons: 800,
+        beams: 2400,
+        interface_beams: BEAMS as u64,
+        broken_interface_beams: BEAMS as u64,
+        interface_damage: 1.0,
+        peak_force: 100.0,
+        peak_time: 6e-5,
+        peak_step: 6000,
+        peak_displacement: 1.2e-4,
+        elastic_energy_at_peak: 1e-3,
+        max_kinetic_energy_after_peak: 1e-4,
+        kinetic_ratio_after_peak: 0.1,
+        damage_before_peak: damage,
+        broken_before_peak: (damage * BEAMS as f64) as u64,
+        bursts: 5,
+        t_corr: 10.0 * dt,
+        t_corr_steps: 10.0,
+        load_transfer_time: 40.0 * dt,
+        t_corr_over_transfer_time: 0.25,
+        max_breaks_per_step: 1,
+        last_break_time: Some(step as f64 * dt),
+        half_height_step: None,
+        half_height_time: None,
+        final_plate_force: 0.0,
+        final_plate_displacement: 2e-4,
+        loading_plate: 0,
+        released_energy: 1e-3,
+        max_plate_overlap_over_mean_area: 0.01,
+        candidate_rebuilds: 3,
+        cost: Cost {
+            snapshots: 0,
+            threads: 1,
+            build_seconds: 0.0,
+            wall_seconds: 1.0,
+            steps_per_second: 1e4,
+            estimated_memory_bytes: Some(1e6),
+        },
+        citations: Vec::new(),
+    };
+    write_json(&dir.join("summary.json"), &summary).unwrap();
     std::fs::write(
         dir.join("config.toml"),
         format!(

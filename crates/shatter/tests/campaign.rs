@@ -331,6 +331,24 @@ fn assert_refused(scratch: &Scratch, name: &str, text: &str, needles: &[&str]) {
 fn bad_campaign_files_exit_2_and_write_nothing() {
     let scratch = Scratch::new("bad");
     let head = "experiment = \"impact\"\nseeds = [1, 2]\n";
+    let started = Instant::now();
+    assert_refused(
+        &scratch,
+        "billion.toml",
+        "experiment = \"impact\"\nseeds = { first = 1, count = 1000000000 }\n",
+        &["billion.toml:2:", "count = 1000000000", "100000 points"],
+    );
+    assert!(
+        started.elapsed() < Duration::from_secs(5),
+        "10⁹ seeds took {:?}",
+        started.elapsed()
+    );
+    assert_refused(
+        &scratch,
+        "same-value.toml",
+        &format!("{head}[grid]\n\"impact.velocity\" = [100, 100.0]\n"),
+        &["same-value.toml:4:", "impact.velocity", "given twice"],
+    );
     assert_refused(
         &scratch,
         "top-level.toml",
@@ -730,4 +748,107 @@ fn exported_fragment_masses_give_the_mass_distributions() {
     copy_tree(&thinned, &resumed);
     export_thinned(&resumed.display().to_string());
     assert_eq!(series(&thinned), once, "the light copy was thinned again");
+}
+
+/// SIGTERM to a sweep (what Slurm sends before a time limit, with
+/// `--signal=B:TERM`) reaches its running point, which writes a checkpoint
+/// and stops; the next sweep resumes the point from it, and the point's
+/// tables are the bytes of a run that was never interrupted.
+#[test]
+fn a_terminated_sweep_resumes_its_point_from_the_checkpoint() {
+    let scratch = Scratch::new("sigterm-sweep");
+    let sets = [
+        "bar.length_cells=24",
+        "bar.depth_cells=12",
+        "plates.side_cells=4",
+        "plates.support_inset_cells=3",
+        "plates.velocity=2.0",
+        "run.max_time=6e-4",
+        "output.snapshot_interval=0",
+    ];
+    let campaign = scratch.path("bend-term.toml");
+    let mut text = String::from("experiment = \"bend\"\nseeds = [7]\n\n[set]\n");
+    for s in sets {
+        let (key, value) = s.split_once('=').unwrap();
+        text.push_str(&format!("\"{key}\" = {value}\n"));
+    }
+    std::fs::write(&campaign, text).unwrap();
+    let direct = scratch.path("direct");
+    let mut args = vec!["bend", "--quiet", "--threads", "1", "--seed", "7"];
+    let out = direct.display().to_string();
+    args.extend(["--out", &out]);
+    for s in &sets {
+        args.extend(["--set", s]);
+    }
+    assert_success(&shatter(&scratch.0, &args), "shatter bend");
+
+    let root = scratch.path("campaign");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shatter"))
+        .current_dir(&scratch.0)
+        .args(["sweep", &campaign.display().to_string()])
+        .args([
+            "--out",
+            &root.display().to_string(),
+            "--jobs",
+            "1",
+            "--quiet",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start a sweep");
+    // wait until the point's time loop has written a few rows
+    let partial = || {
+        std::fs::read_dir(root.join("points")).ok().and_then(|d| {
+            d.filter_map(Result::ok)
+                .map(|e| e.path())
+                .find(|p| p.extension().is_some_and(|x| x == "partial"))
+        })
+    };
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        let rows = partial()
+            .and_then(|p| std::fs::read(p.join("timeseries.csv")).ok())
+            .map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count());
+        if rows > 20 {
+            break;
+        }
+        assert!(child.try_wait().unwrap().is_none(), "the sweep ended first");
+        assert!(
+            Instant::now() < deadline,
+            "the point did not start within 60 s"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // SAFETY: kill(2) on the pid of a child not yet reaped.
+    unsafe {
+        libc::kill(child.id() as libc::pid_t, libc::SIGTERM);
+    }
+    child.wait().expect("reap the sweep");
+    let kept = partial().expect("the interrupted point is kept for resuming");
+    assert!(
+        kept.join("checkpoint.bin").is_file(),
+        "no checkpoint in {}",
+        kept.display()
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&read(&kept.join("summary.json"))).unwrap();
+    assert_eq!(summary["stop_reason"], "interrupted");
+    assert!(finished_points(&root).is_empty());
+
+    sweep(&scratch.0, &campaign, &root, &["--jobs", "1"]);
+    let done = finished_points(&root);
+    assert_eq!(done.len(), 1, "{done:?}");
+    assert!(
+        leftovers(&root).is_empty(),
+        "left behind: {:?}",
+        leftovers(&root)
+    );
+    let point = root.join("points").join(&done[0]);
+    for table in ["breaks.csv", "timeseries.csv", "interface.csv"] {
+        assert!(
+            read(&point.join(table)) == read(&direct.join(table)),
+            "{table} of the resumed point differs from the direct run"
+        );
+    }
 }

@@ -198,23 +198,27 @@ fn default_run_directory_is_consistent_and_reproducible() {
         read(&run.join("config.toml")) == read(&again.join("config.toml")),
         "config.toml does not resolve to itself"
     );
+}
 
+/// The VTK files of a default-size run open in meshio, an independent
+/// reader: `scripts/check_vtk.py` with the Python of `$SHATTER_PYTHON`.
+/// Ignored by a plain `cargo test`; `-- --include-ignored` (what `.ci/run`
+/// calls) runs it, and it fails when `SHATTER_PYTHON` is not set.
+#[test]
+#[ignore = "needs SHATTER_PYTHON, a Python with scripts/requirements-ci.txt (.ci/run sets it)"]
+fn vtk_files_open_in_meshio() {
+    let scratch = Scratch::new("meshio");
+    let run = scratch.path("run");
+    impact(&scratch.0, &run, &["--set", "run.max_time=2e-5"]);
+    let s = summary(&run);
     check_vtk(&run, s["particles"].as_u64().expect("particles"));
 }
 
-/// `scripts/check_vtk.py` on a run directory, with the Python of
-/// `$SHATTER_PYTHON`; skipped without it, except in CI.
+/// `scripts/check_vtk.py` on a run directory, with the Python of `$SHATTER_PYTHON`.
 fn check_vtk(run: &Path, particles: u64) {
-    let Ok(python) = std::env::var("SHATTER_PYTHON") else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but SHATTER_PYTHON is not: CI must check the VTK files with meshio"
-        );
-        eprintln!(
-            "skipped the meshio check: set SHATTER_PYTHON to a Python with scripts/requirements-ci.txt"
-        );
-        return;
-    };
+    let python = std::env::var("SHATTER_PYTHON").expect(
+        "SHATTER_PYTHON is not set: this test needs a Python with scripts/requirements-ci.txt",
+    );
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/check_vtk.py");
     let output = Command::new(&python)
         .arg(&script)

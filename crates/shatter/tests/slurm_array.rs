@@ -209,15 +209,17 @@ fn bad_array_options_exit_2() {
 
 /// Submits the campaign to the Slurm cluster of this machine and waits for
 /// the array to end. Needs `SHATTER_SLURM=1` (set by `.ci/run` once its
-/// controller and node answer); skipped, with a message, without it.
+/// controller and node answer). Ignored by a plain `cargo test`;
+/// `-- --include-ignored` (what `.ci/run` calls) runs it, and it fails
+/// without a cluster.
 #[test]
+#[ignore = "needs a Slurm cluster and SHATTER_SLURM=1 (.ci/run starts one with .ci/slurm-up)"]
 fn a_submitted_array_runs_on_slurm() {
-    if std::env::var("SHATTER_SLURM").as_deref() != Ok("1") {
-        eprintln!(
-            "skipped: no Slurm cluster here (SHATTER_SLURM=1 is set by .ci/run when one runs)"
-        );
-        return;
-    }
+    assert_eq!(
+        std::env::var("SHATTER_SLURM").as_deref(),
+        Ok("1"),
+        "SHATTER_SLURM=1 is not set: this test needs the Slurm cluster that .ci/slurm-up starts"
+    );
     let scratch = Scratch::new("slurm");
     let dir = scratch.path("array");
     let out = sweep_ok(

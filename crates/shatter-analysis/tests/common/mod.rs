@@ -5,7 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use shatter_analysis::mean_mass::run_mean_mass;
 use shatter_analysis::{DamageSeries, Fragment, Run, RunParams, Summary};
+use shatter_io::rundir::write_json;
+use shatter_io::schema::{Cost, ImpactSummary, Provenance, SCHEMA_VERSION};
 
 /// A fresh empty directory under the target's test scratch space.
 pub fn scratch(name: &str) -> PathBuf {
@@ -59,6 +62,75 @@ impl Synthetic {
         m
     }
 
+    /// The complete summary of the run (the quantities the measurements do
+    /// not use are plausible placeholders).
+    pub fn summary(&self) -> ImpactSummary {
+        let m = self.sorted_masses();
+        let m_max = m.first().copied().unwrap_or(0.0);
+        let m_second = m.get(1).copied().unwrap_or(0.0);
+        let fragments: Vec<Fragment> = m
+            .iter()
+            .map(|&mass| Fragment { particles: 1, mass })
+            .collect();
+        let mean_mass = run_mean_mass(&fragments);
+        let beams = (self.broken_beams as f64 / self.damage.max(1e-12)).round() as u64;
+        ImpactSummary {
+            provenance: Provenance {
+                shatter_version: "0.1.0".into(),
+                shatter_commit: None,
+                schema_version: SCHEMA_VERSION,
+                experiment: "impact".into(),
+                seed: self.seed,
+                stop_reason: "relaxed".into(),
+                steps: 10_000,
+                time: 1e-4,
+                dt: 1e-8,
+            },
+            radius: self.radius,
+            velocity: self.velocity,
+            particles: 1000,
+            beams,
+            broken_beams: self.broken_beams,
+            initial_beams: Some(beams),
+            healed_beams: Some(0),
+            damage: self.damage,
+            damage_initial: Some(self.damage),
+            height_over_diameter: Some(1.0),
+            flattening: Some(0.0),
+            coordination: 2.0 * beams as f64 / 1000.0,
+            first_break_step: (self.broken_beams > 0).then_some(100),
+            fragments: m.len() as u64,
+            single_particle_fragments: 0,
+            total_mass: self.total_mass,
+            m_max,
+            m_max_over_m_tot: m_max / self.total_mass,
+            m_second,
+            m_second_over_m_tot: m_second / self.total_mass,
+            mean_mass,
+            mean_mass_over_m_tot: mean_mass / self.total_mass,
+            initial_kinetic_energy: 0.5 * self.total_mass * self.velocity * self.velocity,
+            kinetic_energy: 0.0,
+            elastic_energy: 0.0,
+            dissipated_energy: 0.0,
+            released_energy: 0.0,
+            max_plate_force: 1e3,
+            max_plate_overlap_over_radius: 0.01,
+            warnings: Vec::new(),
+            max_compression: Some(self.max_compression),
+            last_contact_time: Some(self.last_contact_time),
+            neighbour_rebuilds: 1,
+            cost: Cost {
+                snapshots: 0,
+                threads: 1,
+                build_seconds: 0.0,
+                wall_seconds: 1.0,
+                steps_per_second: 1e4,
+                estimated_memory_bytes: Some(1e6),
+            },
+            citations: Vec::new(),
+        }
+    }
+
     /// Writes config.toml, summary.json, fragments.csv and timeseries.csv.
     pub fn write(&self, dir: &Path) {
         std::fs::create_dir_all(dir).unwrap();
@@ -67,25 +139,7 @@ impl Synthetic {
             self.seed, self.radius, self.velocity
         );
         std::fs::write(dir.join("config.toml"), config).unwrap();
-        let m = self.sorted_masses();
-        let summary = serde_json::json!({
-            "experiment": "impact",
-            "seed": self.seed,
-            "particles": 1000,
-            "broken_beams": self.broken_beams,
-            "damage": self.damage,
-            "fragments": m.len(),
-            "total_mass": self.total_mass,
-            "m_max_over_m_tot": m.first().copied().unwrap_or(0.0) / self.total_mass,
-            "m_second_over_m_tot": m.get(1).copied().unwrap_or(0.0) / self.total_mass,
-            "max_compression": self.max_compression,
-            "last_contact_time": self.last_contact_time,
-        });
-        std::fs::write(
-            dir.join("summary.json"),
-            serde_json::to_string_pretty(&summary).unwrap(),
-        )
-        .unwrap();
+        write_json(&dir.join("summary.json"), &self.summary()).unwrap();
         let mut frags =
             String::from("fragment,particles,mass,x,y,z,vx,vy,vz,inertia_1,inertia_2,inertia_3\n");
         for (k, (p, mass)) in self.fragments.iter().enumerate() {

@@ -73,7 +73,12 @@ pub struct BatchScript<'a> {
     pub max_running: Option<usize>,
     /// Further `#SBATCH` options, as given (e.g. `--time=02:00:00`).
     pub sbatch: &'a [String],
+    /// `--checkpoint-interval` of the points.
+    pub checkpoint_interval: Option<f64>,
 }
+
+/// How long before its time limit Slurm warns a task with SIGTERM (s).
+pub const TERM_WARNING_SECONDS: u32 = 120;
 
 /// Single-quoted for the shell: 'it'\''s'.
 fn quoted(path: &Path) -> String {
@@ -117,17 +122,24 @@ impl BatchScript<'_> {
             logs_dir(self.root).display()
         )
         .unwrap();
+        // SIGTERM two minutes before the time limit to the batch shell, which
+        // is `shatter sweep` (exec below): its points write a checkpoint and
+        // stop, and the next sweep or array resumes them. An option of the
+        // user's given later wins.
+        writeln!(s, "#SBATCH --signal=B:TERM@{TERM_WARNING_SECONDS}").unwrap();
         for option in self.sbatch {
             writeln!(s, "#SBATCH {option}").unwrap();
         }
         s.push_str("set -eu\n");
         writeln!(
             s,
-            "exec {} sweep {} --out {} --quiet --task \"$SLURM_ARRAY_TASK_ID\" --points-per-task {}",
+            "exec {} sweep {} --out {} --quiet --task \"$SLURM_ARRAY_TASK_ID\" --points-per-task {}{}",
             quoted(self.exe),
             quoted(self.file),
             quoted(self.root),
-            self.per_task
+            self.per_task,
+            self.checkpoint_interval
+                .map_or(String::new(), |t| format!(" --checkpoint-interval {t}"))
         )
         .unwrap();
         s

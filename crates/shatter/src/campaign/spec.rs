@@ -609,6 +609,18 @@ impl Reader<'_> {
                 );
                 return None;
             };
+            // Checked before the seeds are listed: 10⁹ of them would take
+            // gigabytes and minutes before any other check.
+            if count as u64 > MAX_POINTS as u64 {
+                self.report(
+                    at,
+                    format!(
+                        "seeds: count = {count} is more than the {MAX_POINTS} points a campaign may have; \
+                         split it into campaigns, or check the count for extra zeros"
+                    ),
+                );
+                return None;
+            }
             if first.checked_add(count - 1).is_none() {
                 self.report(at, format!("seeds: first + count exceeds {}", i64::MAX));
                 return None;
@@ -749,7 +761,12 @@ impl Reader<'_> {
                 let Some(setting) = self.setting(&key, at, value, Section::Grid) else {
                     continue;
                 };
-                if values.iter().any(|v| v.text == setting.text) {
+                // 100 and 100.0 are the same value of a float key
+                let same = |v: &Setting| {
+                    v.text == setting.text
+                        || (v.value.is_number() && v.value.as_f64() == setting.value.as_f64())
+                };
+                if values.iter().any(same) {
                     self.report(
                         at,
                         format!(

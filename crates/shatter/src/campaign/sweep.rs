@@ -8,11 +8,12 @@ use std::io::{self, IsTerminal};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use shatter_io::checkpoint;
 use shatter_io::rundir::{write_atomic, write_json};
 
 use super::layout::{DEFAULT_ROOT, Layout};
@@ -68,10 +69,17 @@ pub struct SweepArgs {
     /// --slurm wrote (what the batch script calls, with $SLURM_ARRAY_TASK_ID).
     #[arg(long, conflicts_with_all = ["slurm", "dry_run"])]
     pub task: Option<usize>,
+    /// Let every point write a checkpoint each T seconds of simulated time
+    /// (`--checkpoint-interval` of the run). Without it, a point still
+    /// writes one when it is interrupted (Ctrl-C, or SIGTERM as Slurm sends
+    /// it before a time limit); the next sweep resumes such points.
+    #[arg(long, value_name = "T", value_parser = crate::limits::parse_interval)]
+    pub checkpoint_interval: Option<f64>,
 }
 
 /// Runs `shatter sweep`. Exit codes: 2 for a bad campaign file or directory
-/// (nothing written), 1 if a point failed, 130 when interrupted.
+/// (nothing written), 1 if a point failed, 130 (SIGINT) or 143 (SIGTERM)
+/// when interrupted.
 pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let jobs = match args.jobs {
         Some(0) => {
@@ -138,6 +146,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
             jobs: 1,
             quiet: args.quiet,
             lock: &stdin,
+            checkpoint_interval: args.checkpoint_interval,
         };
         return runner.run(todo);
     }
@@ -166,6 +175,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
         jobs,
         quiet: args.quiet,
         lock: &lock,
+        checkpoint_interval: args.checkpoint_interval,
     };
     runner.run(todo)
 }
@@ -204,6 +214,7 @@ fn submit_array(
         per_task: args.points_per_task,
         max_running: args.max_running,
         sbatch: &args.sbatch,
+        checkpoint_interval: args.checkpoint_interval,
     };
     slurm::write_and_submit(&script, args.submit)
 }
@@ -308,10 +319,12 @@ fn prepare_points(layout: &Layout, points: &[Point]) -> Result<VecDeque<usize>, 
     let mut todo = VecDeque::new();
     for point in points {
         let partial = layout.partial(&point.dir);
-        if partial.exists() {
-            fs::remove_dir_all(&partial)?;
+        if layout.is_finished(&point.dir) || !resumable(&partial) {
+            if partial.exists() {
+                fs::remove_dir_all(&partial)?;
+            }
+            let _ = fs::remove_file(layout.partial_log(&point.dir));
         }
-        let _ = fs::remove_file(layout.partial_log(&point.dir));
         if layout.is_finished(&point.dir) {
             continue;
         }
@@ -324,7 +337,14 @@ fn prepare_points(layout: &Layout, points: &[Point]) -> Result<VecDeque<usize>, 
     Ok(todo)
 }
 
-/// Removes what interrupted runs left behind and returns the points to run.
+/// Whether `partial` is an interrupted point with a valid checkpoint, which
+/// `shatter resume` continues (docs/architecture.md, "Checkpoints").
+fn resumable(partial: &Path) -> bool {
+    partial.join("config.toml").is_file() && checkpoint::load(partial).is_ok()
+}
+
+/// Removes what interrupted runs left behind (but for points that can be
+/// resumed from a checkpoint) and returns the points to run.
 fn prepare(layout: &Layout, points: &[Point]) -> Result<VecDeque<usize>, Failure> {
     let dir = layout.points();
     fs::create_dir_all(&dir)?;
@@ -332,9 +352,13 @@ fn prepare(layout: &Layout, points: &[Point]) -> Result<VecDeque<usize>, Failure
         let entry = entry?;
         let name = entry.file_name();
         let name = name.to_string_lossy();
-        if name.ends_with(".partial") {
+        // An interrupted point that left a valid checkpoint is resumed.
+        if name.ends_with(".partial") && !resumable(&entry.path()) {
             fs::remove_dir_all(entry.path())?;
-        } else if name.ends_with(".partial.log") {
+        } else if let Some(run) = name.strip_suffix(".log")
+            && run.ends_with(".partial")
+            && !resumable(&dir.join(run))
+        {
             fs::remove_file(entry.path())?;
         }
     }
@@ -413,17 +437,39 @@ struct Runner<'a> {
     jobs: usize,
     quiet: bool,
     lock: &'a File,
+    /// `--checkpoint-interval` of the points.
+    checkpoint_interval: Option<f64>,
 }
 
 impl Runner<'_> {
     fn run(&self, mut queue: VecDeque<usize>) -> Result<(), Failure> {
+        // SIGINT (Ctrl-C) reaches the points too, through the terminal's
+        // process group; SIGTERM (a Slurm time limit, `--signal=B:TERM`)
+        // reaches this process only and is passed on. Either way the points
+        // write a checkpoint and stop, and the next sweep resumes them.
         let interrupts = Arc::new(AtomicUsize::new(0));
+        let terminated = Arc::new(AtomicBool::new(false));
+        #[cfg(unix)]
         {
-            let interrupts = interrupts.clone();
-            let _ = ctrlc::set_handler(move || {
-                interrupts.fetch_add(1, Ordering::SeqCst);
-            });
+            use signal_hook::consts::{SIGINT, SIGTERM};
+            let count = interrupts.clone();
+            // SAFETY: the handler only increments an atomic counter.
+            let _ = unsafe {
+                signal_hook::low_level::register(SIGINT, move || {
+                    count.fetch_add(1, Ordering::SeqCst);
+                })
+            };
+            let count = interrupts.clone();
+            let flag = terminated.clone();
+            // SAFETY: as above, atomics only.
+            let _ = unsafe {
+                signal_hook::low_level::register(SIGTERM, move || {
+                    flag.store(true, Ordering::SeqCst);
+                    count.fetch_max(1, Ordering::SeqCst);
+                })
+            };
         }
+        let mut forwarded = false;
         let total = self.total;
         let already = total - queue.len();
         let bar = self.progress_bar(total, already);
@@ -443,11 +489,24 @@ impl Runner<'_> {
                 });
                 told = true;
             }
+            if terminated.load(Ordering::SeqCst) && !forwarded {
+                #[cfg(unix)]
+                for r in &running {
+                    // SAFETY: kill(2) on the pid of a child not yet reaped.
+                    unsafe {
+                        libc::kill(r.child.id() as libc::pid_t, libc::SIGTERM);
+                    }
+                }
+                forwarded = true;
+            }
             if interrupts.load(Ordering::SeqCst) > 1 {
                 for mut r in running.drain(..) {
                     let _ = r.child.kill();
                     let _ = r.child.wait();
-                    self.discard(&self.points[r.point].dir);
+                    let dir = &self.points[r.point].dir;
+                    if !resumable(&self.layout.partial(dir)) {
+                        self.discard(dir);
+                    }
                 }
             }
             while !stopping && running.len() < self.jobs {
@@ -519,7 +578,14 @@ impl Runner<'_> {
             already,
             ran,
             &failed,
-            interrupts.load(Ordering::SeqCst) > 0,
+            // 128 + the signal: 143 for SIGTERM, 130 for SIGINT
+            (interrupts.load(Ordering::SeqCst) > 0).then(|| {
+                if terminated.load(Ordering::SeqCst) {
+                    143
+                } else {
+                    130
+                }
+            }),
         )
     }
 
@@ -540,13 +606,24 @@ impl Runner<'_> {
     }
 
     /// Starts one point, writing into its `.partial` directory.
+    /// A point interrupted with a checkpoint continues with `shatter resume`.
     fn launch(&self, point: &Point) -> io::Result<Child> {
         let _ = fs::remove_file(self.layout.failed_log(&point.dir));
-        let log = File::create(self.layout.partial_log(&point.dir))?;
-        Command::new(&self.exe)
-            .args(self.command(point))
-            .arg("--out")
-            .arg(self.layout.partial(&point.dir))
+        let partial = self.layout.partial(&point.dir);
+        let log = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(self.layout.partial_log(&point.dir))?;
+        let mut command = Command::new(&self.exe);
+        if resumable(&partial) {
+            command
+                .arg("resume")
+                .arg(&partial)
+                .args(["--quiet", "--threads", "1"]);
+        } else {
+            command.args(self.command(point)).arg("--out").arg(&partial);
+        }
+        command
             .stdin(self.lock.try_clone()?)
             .stdout(Stdio::null())
             .stderr(log)
@@ -568,6 +645,10 @@ impl Runner<'_> {
         }
         args.push("--seed".to_string());
         args.push(point.seed.to_string());
+        if let Some(t) = self.checkpoint_interval {
+            args.push("--checkpoint-interval".to_string());
+            args.push(t.to_string());
+        }
         args
     }
 
@@ -595,8 +676,11 @@ impl Runner<'_> {
             Err(e) => format!("cannot wait for it: {e}"),
         };
         if stopping {
-            // Stopped by the same Ctrl-C: not a failure, it simply runs again.
-            self.discard(&point.dir);
+            // Stopped by the same signal: not a failure. With a checkpoint it
+            // resumes at the next sweep, else it runs again.
+            if !resumable(&partial) {
+                self.discard(&point.dir);
+            }
             return Ok(false);
         }
         let stderr = fs::read_to_string(self.layout.partial_log(&point.dir)).unwrap_or_default();
@@ -641,7 +725,7 @@ impl Runner<'_> {
         already: usize,
         ran: usize,
         failed: &[Failed],
-        interrupted: bool,
+        interrupted: Option<u8>,
     ) -> Result<(), Failure> {
         let root = self.layout.root().display();
         let finished = already + ran;
@@ -661,15 +745,13 @@ impl Runner<'_> {
                 )
             })
             .collect();
-        if interrupted {
+        if let Some(code) = interrupted {
             messages.push(format!(
                 "interrupted: {finished} of {total} points of {root} are finished; \
-                 run the same `shatter sweep` again to resume"
+                 run the same `shatter sweep` again to resume (interrupted points \
+                 continue from their checkpoints)"
             ));
-            return Err(Failure {
-                code: 130,
-                messages,
-            });
+            return Err(Failure { code, messages });
         }
         if !failed.is_empty() {
             messages.push(format!(
