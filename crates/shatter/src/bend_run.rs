@@ -12,11 +12,11 @@ use shatter_io::schema::{
     BendBreakRow, BendSummary, BendTimeseriesRow, HalfHeightRow, InterfaceRow, RowWriter,
     StressMapRow,
 };
-use shatter_io::vtk::{CellKind, Encoding, PvdSeries, UnstructuredGrid, write_lines};
+use shatter_io::vtk::{CellKind, Encoding, PvdSeries, UnstructuredGrid};
 
-use crate::driver::{Experiment, RunRecord, Tables};
+use crate::driver::{Experiment, RunRecord, Tables, beam_snapshot, table_lens};
 use crate::impact_run::every;
-use crate::limits::{Estimate, count_of, memory_of};
+use crate::limits::{Estimate, count_of};
 use crate::{Failure, RunArgs};
 
 /// The defaults of the bending experiment.
@@ -67,15 +67,10 @@ impl Tables for BendTables {
     }
 
     fn resume(dir: &Path, lens: &[u64]) -> std::io::Result<Self> {
-        let [breaks, series] = lens else {
-            return Err(std::io::Error::new(
-                std::io::ErrorKind::InvalidData,
-                "the checkpoint records the lengths of another set of tables",
-            ));
-        };
+        let [breaks, series] = table_lens(lens)?;
         Ok(BendTables {
-            breaks: RowWriter::resume(dir, *breaks)?,
-            series: RowWriter::resume(dir, *series)?,
+            breaks: RowWriter::resume(dir, breaks)?,
+            series: RowWriter::resume(dir, series)?,
         })
     }
 
@@ -137,19 +132,11 @@ impl Experiment for BendRun {
     /// One polygon per cell of the bar.
     fn estimate(cfg: &BendConfig) -> Estimate {
         let polygons = cfg.bar.length_cells as f64 * cfg.bar.depth_cells as f64;
-        let (max_time, o) = (cfg.run.max_time, &cfg.output);
-        Estimate {
-            bodies_name: "polygons",
-            bodies: polygons,
-            memory_bytes: memory_of(polygons),
-            snapshots: count_of(max_time, o.snapshot_interval).max(1.0) + 1.0,
-            // base64 VTK: ~7 corners of 24 B per polygon, ~3 beams of 40 B
-            snapshot_bytes: 300.0 * polygons,
-            rows: count_of(max_time, o.timeseries_interval),
-            max_memory_gib: cfg.run.max_memory_gib,
-            max_snapshots: o.max_snapshots,
-            max_rows: o.max_rows,
-        }
+        let (t, o) = (cfg.run.max_time, &cfg.output);
+        // base64 VTK: ~7 corners of 24 B per polygon, ~3 beams of 40 B
+        Estimate::of("polygons", polygons, 300.0, t, o.snapshot_interval)
+            .with_rows(count_of(t, o.timeseries_interval))
+            .with_limits(cfg.run.max_memory_gib, o.max_snapshots, o.max_rows)
     }
 
     fn build(cfg: &BendConfig) -> Result<Self, Failure> {
@@ -305,21 +292,16 @@ impl Experiment for BendRun {
 
         let centres: Vec<[f64; 3]> = p.translation.x.iter().map(|x| [x.x, x.y, 0.0]).collect();
         let b = &solid.beams;
-        let lines: Vec<(u32, u32)> = b.ends.iter().map(|e| (e[0], e[1])).collect();
         let strain: Vec<f64> = b.state.iter().map(|s| s.strain).collect();
-        let intact: Vec<i32> = b.intact.iter().map(|&ok| i32::from(ok)).collect();
-        let name = format!("beams_{index:06}.vtu");
-        write_lines(
-            &vtk_dir.join(&name),
+        beam_snapshot(
+            vtk_dir,
+            (index, solid.time),
             &centres,
-            &lines,
-            &[("strain", &strain)],
-            &[("intact", &intact)],
-            Encoding::Base64,
+            &b.ends,
+            &strain,
+            &b.intact,
+            &mut series[1],
         )
-        .map_err(|e| Failure::run(format!("writing {name}: {e}")))?;
-        series[1].add(solid.time, &name)?;
-        Ok(())
     }
 
     fn finish(

@@ -529,6 +529,47 @@ fn restart_advice(run: &Path, e: &CheckpointError) -> Failure {
     ))
 }
 
+/// Writes `beams_{index}.vtu` (the beams as lines between the particle or
+/// polygon `centres`, with their strain and whether they are intact) and adds
+/// it to `series` at simulated time `time`: the beam snapshot of every experiment.
+pub fn beam_snapshot(
+    vtk_dir: &Path,
+    (index, time): (usize, f64),
+    centres: &[[f64; 3]],
+    ends: &[[u32; 2]],
+    strain: &[f64],
+    intact: &[bool],
+    series: &mut PvdSeries,
+) -> Result<(), Failure> {
+    let lines: Vec<(u32, u32)> = ends.iter().map(|e| (e[0], e[1])).collect();
+    let intact: Vec<i32> = intact.iter().map(|&ok| i32::from(ok)).collect();
+    let name = format!("beams_{index:06}.vtu");
+    shatter_io::vtk::write_lines(
+        &vtk_dir.join(&name),
+        centres,
+        &lines,
+        &[("strain", strain)],
+        &[("intact", &intact)],
+        shatter_io::vtk::Encoding::Base64,
+    )
+    .map_err(|e| Failure::run(format!("writing {name}: {e}")))?;
+    series.add(time, &name)?;
+    Ok(())
+}
+
+/// The `N` table lengths of a checkpoint, for [`Tables::resume`].
+pub fn table_lens<const N: usize>(lens: &[u64]) -> std::io::Result<[u64; N]> {
+    lens.try_into().map_err(|_| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "the checkpoint records the lengths of {} tables, this experiment writes {N}",
+                lens.len()
+            ),
+        )
+    })
+}
+
 /// `runs/<experiment>-<UTC time>`, with a suffix if that exists already.
 pub fn default_out(experiment: &str) -> PathBuf {
     let secs = std::time::SystemTime::now()

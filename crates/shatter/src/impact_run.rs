@@ -17,10 +17,10 @@ use shatter_io::schema::{
     BreakRow, FragmentHistoryRow, FragmentRow, HealRow, ImpactSummary, ImpactTimeseriesRow,
     ParticleRow, RowWriter,
 };
-use shatter_io::vtk::{Encoding, PvdSeries, write_lines, write_spheres};
+use shatter_io::vtk::{Encoding, PvdSeries, write_spheres};
 
-use crate::driver::{Experiment, RunRecord, Tables};
-use crate::limits::{Estimate, count_of, memory_of};
+use crate::driver::{Experiment, RunRecord, Tables, beam_snapshot, table_lens};
+use crate::limits::{Estimate, count_of};
 use crate::{Failure, RunArgs};
 
 /// The defaults of the impact experiment.
@@ -116,17 +116,12 @@ impl Tables for ImpactTables {
     }
 
     fn resume(dir: &Path, lens: &[u64]) -> std::io::Result<Self> {
-        let [breaks, heals, series, history] = lens else {
-            return Err(std::io::Error::new(
-                std::io::ErrorKind::InvalidData,
-                "the checkpoint records the lengths of another set of tables",
-            ));
-        };
+        let [breaks, heals, series, history] = table_lens(lens)?;
         Ok(ImpactTables {
-            breaks: RowWriter::resume(dir, *breaks)?,
-            heals: RowWriter::resume(dir, *heals)?,
-            series: RowWriter::resume(dir, *series)?,
-            history: RowWriter::resume(dir, *history)?,
+            breaks: RowWriter::resume(dir, breaks)?,
+            heals: RowWriter::resume(dir, heals)?,
+            series: RowWriter::resume(dir, series)?,
+            history: RowWriter::resume(dir, history)?,
         })
     }
 
@@ -193,20 +188,11 @@ impl Experiment for ImpactRun {
         let s = &cfg.sample;
         let mean_radius = 0.25 * (s.diameter_large + s.diameter_small);
         let particles = s.packing_fraction * (s.radius / mean_radius).powi(3);
-        let (max_time, o) = (cfg.run.max_time, &cfg.output);
-        Estimate {
-            bodies_name: "particles",
-            bodies: particles,
-            memory_bytes: memory_of(particles),
-            snapshots: count_of(max_time, o.snapshot_interval).max(1.0) + 1.0,
-            // base64 VTK: ~80 B per sphere, ~40 B per beam, 6 beams per sphere
-            snapshot_bytes: 320.0 * particles,
-            rows: count_of(max_time, o.timeseries_interval)
-                + count_of(max_time, o.fragment_interval),
-            max_memory_gib: cfg.run.max_memory_gib,
-            max_snapshots: o.max_snapshots,
-            max_rows: o.max_rows,
-        }
+        let (t, o) = (cfg.run.max_time, &cfg.output);
+        // base64 VTK: ~80 B per sphere, ~40 B per beam, 6 beams per sphere
+        Estimate::of("particles", particles, 320.0, t, o.snapshot_interval)
+            .with_rows(count_of(t, o.timeseries_interval) + count_of(t, o.fragment_interval))
+            .with_limits(cfg.run.max_memory_gib, o.max_snapshots, o.max_rows)
     }
 
     fn build(cfg: &ImpactConfig) -> Result<Self, Failure> {
@@ -342,21 +328,16 @@ impl Experiment for ImpactRun {
         .map_err(|e| Failure::run(format!("writing {name}: {e}")))?;
         series[0].add(impact.solid.time, &name)?;
         let b = &impact.solid.beams;
-        let lines: Vec<(u32, u32)> = b.ends.iter().map(|e| (e[0], e[1])).collect();
         let strain: Vec<f64> = b.state.iter().map(|s| s.strain).collect();
-        let intact: Vec<i32> = b.intact.iter().map(|&ok| i32::from(ok)).collect();
-        let name = format!("beams_{index:06}.vtu");
-        write_lines(
-            &vtk_dir.join(&name),
+        beam_snapshot(
+            vtk_dir,
+            (index, impact.solid.time),
             &centres,
-            &lines,
-            &[("strain", &strain)],
-            &[("intact", &intact)],
-            Encoding::Base64,
+            &b.ends,
+            &strain,
+            &b.intact,
+            &mut series[1],
         )
-        .map_err(|e| Failure::run(format!("writing {name}: {e}")))?;
-        series[1].add(impact.solid.time, &name)?;
-        Ok(())
     }
 
     fn finish(

@@ -121,6 +121,44 @@ pub fn bytes(b: f64) -> String {
 }
 
 impl Estimate {
+    /// `bodies` bodies of `snapshot_bytes_per_body` each in a snapshot, with
+    /// snapshots every `snapshot_interval` s (0: the first and the last) up
+    /// to `max_time`; no rows and no limits until they are set.
+    pub fn of(
+        bodies_name: &'static str,
+        bodies: f64,
+        snapshot_bytes_per_body: f64,
+        max_time: f64,
+        snapshot_interval: f64,
+    ) -> Estimate {
+        Estimate {
+            bodies_name,
+            bodies,
+            memory_bytes: memory_of(bodies),
+            snapshots: count_of(max_time, snapshot_interval).max(1.0) + 1.0,
+            snapshot_bytes: snapshot_bytes_per_body * bodies,
+            rows: 0.0,
+            max_memory_gib: 0.0,
+            max_snapshots: u64::MAX,
+            max_rows: u64::MAX,
+        }
+    }
+
+    /// With `rows` rows of the sampled tables.
+    pub fn with_rows(self, rows: f64) -> Estimate {
+        Estimate { rows, ..self }
+    }
+
+    /// With the config's limits: `run.max_memory_gib`, `output.max_snapshots`, `output.max_rows`.
+    pub fn with_limits(self, max_memory_gib: f64, max_snapshots: u64, max_rows: u64) -> Estimate {
+        Estimate {
+            max_memory_gib,
+            max_snapshots,
+            max_rows,
+            ..self
+        }
+    }
+
     /// The estimate in a few lines, for `--dry-run`.
     pub fn describe(&self) -> String {
         format!(
