@@ -24,8 +24,7 @@ fn toml_edit_all_items_have_spans_is_a_syntax_error() {
     let text = "==}\n.=";
     let config = scratch_file("config.toml", text);
     let e = load::<ImpactConfig>(&shatter::impact_run::SOURCE, Some(&config), &[], None)
-        .err()
-        .expect("refused");
+        .expect_err("refused");
     assert!(e.to_string().contains(":1:2: TOML syntax error"), "{e}");
     assert!(load::<BendConfig>(&shatter::bend_run::SOURCE, Some(&config), &[], None).is_err());
     let campaign = scratch_file("campaign.toml", text);
