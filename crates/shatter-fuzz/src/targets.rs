@@ -44,20 +44,18 @@ struct Experiment {
 }
 
 fn experiments() -> [Experiment; 2] {
-    let impact = shatter::impact_run::SOURCE;
-    let bend = shatter::bend_run::SOURCE;
-    [
+    let of = |name: &str| {
+        let e = shatter::driver::EXPERIMENTS
+            .iter()
+            .find(|e| e.name == name)
+            .expect("the driver registers impact and bend");
         Experiment {
-            name: "impact",
-            source: impact,
-            keys: Keys::of("impact", impact.default_toml),
-        },
-        Experiment {
-            name: "bend",
-            source: bend,
-            keys: Keys::of("bend", bend.default_toml),
-        },
-    ]
+            name: e.name,
+            source: *e.source,
+            keys: Keys::of(e.name, e.source.default_toml),
+        }
+    };
+    [of("impact"), of("bend")]
 }
 
 /// Loads a config of `experiment` and, when it loads, checks that its

@@ -14,8 +14,9 @@ use shatter_io::schema::{
 };
 use shatter_io::vtk::{CellKind, Encoding, PvdSeries, UnstructuredGrid};
 
-use crate::driver::{Experiment, RunRecord, Tables, beam_snapshot, table_lens};
-use crate::impact_run::every;
+use crate::driver::{
+    BeamLines, Clock, Every, Experiment, RunRecord, beam_snapshot, citations, every, tables,
+};
 use crate::limits::{Estimate, count_of};
 use crate::{Failure, RunArgs};
 
@@ -52,35 +53,11 @@ pub struct BendRun {
     snapshot_every: u64,
 }
 
-/// The tables a bend run appends to.
-pub struct BendTables {
-    breaks: RowWriter<BendBreakRow>,
-    series: RowWriter<BendTimeseriesRow>,
-}
-
-impl Tables for BendTables {
-    fn create(dir: &Path) -> std::io::Result<Self> {
-        Ok(BendTables {
-            breaks: RowWriter::create(dir)?,
-            series: RowWriter::create(dir)?,
-        })
-    }
-
-    fn resume(dir: &Path, lens: &[u64]) -> std::io::Result<Self> {
-        let [breaks, series] = table_lens(lens)?;
-        Ok(BendTables {
-            breaks: RowWriter::resume(dir, breaks)?,
-            series: RowWriter::resume(dir, series)?,
-        })
-    }
-
-    fn lens(&self) -> Vec<u64> {
-        vec![self.breaks.len(), self.series.len()]
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.breaks.flush()?;
-        self.series.flush()
+tables! {
+    /// The tables a bend run appends to.
+    BendTables {
+        breaks: BendBreakRow,
+        series: BendTimeseriesRow,
     }
 }
 
@@ -88,12 +65,12 @@ impl BendRun {
     /// `half_height.csv` and `stress_map.csv`: beam strains and axial
     /// stresses E·ε (tension positive) when the crack tip first reaches half
     /// the depth (docs/experiments.md A5, A6).
-    fn write_half_height(&self, dir: &RunDir) -> Result<(), Failure> {
+    fn write_half_height(&self, dir: &Path) -> Result<(), Failure> {
         let bend = &self.bend;
         let youngs_modulus = self.config.material.beam_youngs_modulus;
         let b = &bend.solid.beams;
         let strain = |k: usize| if b.intact[k] { b.state[k].strain } else { 0.0 };
-        let mut table = RowWriter::<HalfHeightRow>::create(dir.root())?;
+        let mut table = RowWriter::<HalfHeightRow>::create(dir)?;
         for &k in &bend.interface_order {
             table.write(&HalfHeightRow {
                 beam: k,
@@ -104,7 +81,7 @@ impl BendRun {
             })?;
         }
         table.finish()?;
-        let mut map = RowWriter::<StressMapRow>::create(dir.root())?;
+        let mut map = RowWriter::<StressMapRow>::create(dir)?;
         for (k, m) in self.midpoints.iter().enumerate() {
             map.write(&StressMapRow {
                 x: m[0],
@@ -120,14 +97,11 @@ impl BendRun {
 
 impl Experiment for BendRun {
     const NAME: &'static str = "bend";
+    const SOURCE: &'static ConfigSource<'static> = &SOURCE;
     const SERIES: &'static [&'static str] = &["polygons", "beams"];
     type Config = BendConfig;
     type Tables = BendTables;
     type Summary = BendSummary;
-
-    fn source() -> &'static ConfigSource<'static> {
-        &SOURCE
-    }
 
     /// One polygon per cell of the bar.
     fn estimate(cfg: &BendConfig) -> Estimate {
@@ -181,28 +155,20 @@ impl Experiment for BendRun {
         Ok(())
     }
 
-    fn step(&mut self) -> Result<(), Failure> {
-        self.bend.step().map_err(|e| Failure::run(e.to_string()))
+    fn step(&mut self) -> Result<Option<&'static str>, Failure> {
+        let bend = &mut self.bend;
+        bend.step().map_err(|e| Failure::run(e.to_string()))?;
+        Ok(bend.stop_reason().map(StopReason::as_str))
     }
 
-    fn stop_reason(&self) -> Option<&'static str> {
-        self.bend.stop_reason().map(StopReason::as_str)
-    }
-
-    fn steps(&self) -> u64 {
-        self.bend.solid.step
-    }
-
-    fn time(&self) -> f64 {
-        self.bend.solid.time
-    }
-
-    fn dt(&self) -> f64 {
-        self.bend.dt
-    }
-
-    fn max_time(&self) -> f64 {
-        self.config.run.max_time
+    fn clock(&self) -> Clock {
+        let solid = &self.bend.solid;
+        Clock {
+            step: solid.step,
+            time: solid.time,
+            dt: self.bend.dt,
+            max_time: self.config.run.max_time,
+        }
     }
 
     fn damage(&self) -> f64 {
@@ -211,26 +177,20 @@ impl Experiment for BendRun {
 
     /// The rows of the time series are the steps at which the bend samples
     /// its energies.
-    fn series_every(&self) -> u64 {
-        self.bend.energy_every
+    fn every(&self) -> Every {
+        Every {
+            series: self.bend.energy_every,
+            snapshot: self.snapshot_every,
+        }
     }
 
-    fn snapshot_every(&self) -> u64 {
-        self.snapshot_every
-    }
-
-    fn record(
-        &mut self,
-        tables: &mut BendTables,
-        dir: &RunDir,
-        _stopping: bool,
-    ) -> Result<(), Failure> {
+    fn record(&mut self, tables: &mut BendTables, _stopping: bool) -> Result<(), Failure> {
         for e in self.bend.solid.events() {
             let y = self.bend.y_interface[e.beam as usize];
             tables.breaks.write(&BendBreakRow::of(e, y))?;
         }
         if self.bend.tip_reached_half_height_now() {
-            self.write_half_height(dir)?;
+            self.write_half_height(&tables.dir)?;
         }
         Ok(())
     }
@@ -250,12 +210,7 @@ impl Experiment for BendRun {
         Ok(())
     }
 
-    fn snapshot(
-        &self,
-        vtk_dir: &Path,
-        index: usize,
-        series: &mut [PvdSeries],
-    ) -> Result<(), Failure> {
+    fn snapshot(&self, vtk: &Path, index: usize, series: &mut [PvdSeries]) -> Result<(), Failure> {
         let solid = &self.bend.solid;
         let p = &solid.polygons;
         let mut grid = UnstructuredGrid::new();
@@ -286,32 +241,17 @@ impl Experiment for BendRun {
         grid.cell_data_i32("id", ids);
         grid.cell_data_vector_f64("velocity", velocity);
         let name = format!("polygons_{index:06}.vtu");
-        grid.write(&vtk_dir.join(&name), Encoding::Base64)
+        grid.write(&vtk.join(&name), Encoding::Base64)
             .map_err(|e| Failure::run(format!("writing {name}: {e}")))?;
         series[0].add(solid.time, &name)?;
 
         let centres: Vec<[f64; 3]> = p.translation.x.iter().map(|x| [x.x, x.y, 0.0]).collect();
         let b = &solid.beams;
-        let strain: Vec<f64> = b.state.iter().map(|s| s.strain).collect();
-        beam_snapshot(
-            vtk_dir,
-            (index, solid.time),
-            &centres,
-            &b.ends,
-            &strain,
-            &b.intact,
-            &mut series[1],
-        )
+        let beams = BeamLines::new(&b.ends, b.state.iter().map(|s| s.strain), &b.intact);
+        beam_snapshot(vtk, (index, solid.time), &centres, &beams, &mut series[1])
     }
 
-    fn finish(
-        &mut self,
-        tables: BendTables,
-        _dir: &RunDir,
-        run: &RunRecord,
-    ) -> Result<BendSummary, Failure> {
-        tables.breaks.finish()?;
-        tables.series.finish()?;
+    fn finish(&mut self, _dir: &RunDir, run: &RunRecord) -> Result<BendSummary, Failure> {
         let bend = &self.bend;
         let cfg = &self.config;
         let dt = bend.dt;
@@ -356,19 +296,11 @@ impl Experiment for BendRun {
                 / (cfg.bar.cell_size * cfg.bar.cell_size),
             candidate_rebuilds: bend.solid.rebuilds(),
             cost: run.cost(),
-            citations: vec![
-                "F. Kun, H. J. Herrmann, Phys. Rev. B 59, 2623 (1999)".into(),
-                "G. Timár, PhD thesis, University of Debrecen (2012)".into(),
-            ],
+            citations: citations(&[]),
         })
     }
 
     fn print_summary(s: &BendSummary, dir: &Path) {
-        let p = &s.provenance;
-        println!(
-            "bend finished ({}) after {} steps, t = {:.3e} s",
-            p.stop_reason, p.steps, p.time
-        );
         println!(
             "  polygons / beams     {} / {} ({} on the interface)",
             s.polygons, s.beams, s.interface_beams

@@ -20,7 +20,8 @@ use shatter_io::rundir::{RunDir, write_atomic, write_json};
 use shatter_io::schema::{ContactRow, RowWriter, SurfaceRow, TensionRow, WaveRow};
 
 use crate::driver::default_out;
-use crate::impact_run::{build_impact, load_config};
+use crate::driver::load_config;
+use crate::impact_run::{ImpactRun, build_impact};
 use crate::progress::Progress;
 use crate::{Failure, RunArgs, thread_pool};
 
@@ -96,7 +97,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), Failure> {
     let mut sets: Vec<String> = args.what.preset().iter().map(|s| s.to_string()).collect();
     sets.append(&mut run_args.sets);
     run_args.sets = sets;
-    let mut cfg = load_config(&run_args)?;
+    let mut cfg = load_config::<ImpactRun>(&run_args)?;
     if args.unbreakable {
         cfg = unbreakable(&cfg);
     }

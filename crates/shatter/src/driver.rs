@@ -28,7 +28,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use shatter_core::validate::Validate;
 use shatter_io::checkpoint::{self, CheckpointError};
-use shatter_io::config::{ConfigSource, load, to_resolved_toml};
+use shatter_io::config::{ConfigError, ConfigSource, load, to_resolved_toml};
 use shatter_io::rundir::{RunDir, write_atomic, write_json};
 use shatter_io::schema::{self, Cost, Provenance, SCHEMA_VERSION};
 use shatter_io::vtk::PvdSeries;
@@ -47,12 +47,16 @@ pub trait Tables: Sized + Send {
     fn lens(&self) -> Vec<u64>;
     /// Hands every buffered row to the operating system.
     fn flush(&mut self) -> std::io::Result<()>;
+    /// Flushes and syncs every table at the end of a run.
+    fn finish(self) -> std::io::Result<()>;
 }
 
 /// One experiment: what the driver needs to run it, resume it, and report.
 pub trait Experiment: Sized + Send + Serialize + DeserializeOwned {
     /// Its subcommand and the `experiment` of its summary.
     const NAME: &'static str;
+    /// Its defaults and presets.
+    const SOURCE: &'static ConfigSource<'static>;
     /// The `.pvd` series of its snapshots, e.g. `["particles", "beams"]`.
     const SERIES: &'static [&'static str];
     /// Its config.
@@ -62,8 +66,10 @@ pub trait Experiment: Sized + Send + Serialize + DeserializeOwned {
     /// Its `summary.json`.
     type Summary: schema::Summary;
 
-    /// Its defaults and presets.
-    fn source() -> &'static ConfigSource<'static>;
+    /// Whether the run usually goes on to `run.max_time`: then the
+    /// progress bar fills towards it, else it is a spinner.
+    const RUNS_TO_MAX_TIME: bool = true;
+
     /// What a run of `cfg` would need, before it is built (docs/architecture.md, "Limits").
     fn estimate(cfg: &Self::Config) -> Estimate;
     /// Builds the sample (or bar) of a config.
@@ -72,55 +78,114 @@ pub trait Experiment: Sized + Send + Serialize + DeserializeOwned {
     fn write_static(&self, _dir: &RunDir) -> Result<(), Failure> {
         Ok(())
     }
-    /// Advances one time step.
-    fn step(&mut self) -> Result<(), Failure>;
-    /// Why the run ends after the step just taken, if it does.
-    fn stop_reason(&self) -> Option<&'static str>;
-    /// Steps taken.
-    fn steps(&self) -> u64;
-    /// Simulated time (s).
-    fn time(&self) -> f64;
-    /// The time step (s).
-    fn dt(&self) -> f64;
-    /// The limit of simulated time, for the progress bar (s).
-    fn max_time(&self) -> f64;
-    /// Whether the run usually goes on to [`Experiment::max_time`]: then the
-    /// progress bar fills towards it, else it is a spinner.
-    fn runs_to_max_time(&self) -> bool {
-        true
-    }
+    /// Advances one time step; why the run ends after it, if it does.
+    fn step(&mut self) -> Result<Option<&'static str>, Failure>;
+    /// Where the run is in time.
+    fn clock(&self) -> Clock;
     /// The damage shown by the progress bar.
     fn damage(&self) -> f64;
-    /// Steps between the rows of the time series.
-    fn series_every(&self) -> u64;
-    /// Steps between snapshots (`u64::MAX`: only the first and the last).
-    fn snapshot_every(&self) -> u64;
+    /// The steps between the rows of the time series and between snapshots.
+    fn every(&self) -> Every;
     /// The rows of the present state written at t = 0, besides the time series.
     fn initial_rows(&mut self, _tables: &mut Self::Tables) -> Result<(), Failure> {
         Ok(())
     }
     /// Writes the rows of the step just taken (its events, its own cadences;
     /// `stopping` when it is the last).
-    fn record(
-        &mut self,
-        tables: &mut Self::Tables,
-        dir: &RunDir,
-        stopping: bool,
-    ) -> Result<(), Failure>;
+    fn record(&mut self, tables: &mut Self::Tables, stopping: bool) -> Result<(), Failure>;
     /// One row of the time series for the present state.
     fn series_row(&mut self, tables: &mut Self::Tables) -> Result<(), Failure>;
     /// Writes snapshot `index` and adds it to the series (in [`Experiment::SERIES`] order).
     fn snapshot(&self, vtk: &Path, index: usize, series: &mut [PvdSeries]) -> Result<(), Failure>;
-    /// The final tables and the summary of the run.
-    fn finish(
-        &mut self,
-        tables: Self::Tables,
-        dir: &RunDir,
-        run: &RunRecord,
-    ) -> Result<Self::Summary, Failure>;
-    /// The summary on the terminal.
+    /// The final tables (its tables of the time loop are closed) and the
+    /// summary of the run.
+    fn finish(&mut self, dir: &RunDir, run: &RunRecord) -> Result<Self::Summary, Failure>;
+    /// The summary on the terminal, after the line saying that the run finished.
     fn print_summary(summary: &Self::Summary, dir: &Path);
 }
+
+/// Where a run is in time.
+#[derive(Clone, Copy, Debug)]
+pub struct Clock {
+    /// Steps taken.
+    pub step: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// The time step (s).
+    pub dt: f64,
+    /// The limit of simulated time, `run.max_time` (s).
+    pub max_time: f64,
+}
+
+/// The cadences of an experiment's outputs, in steps.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+pub struct Every {
+    /// Steps between the rows of the time series.
+    pub series: u64,
+    /// Steps between snapshots (`u64::MAX`: only the first and the last).
+    pub snapshot: u64,
+}
+
+/// Steps of a cadence of `interval` seconds; `u64::MAX` (never) for 0.
+pub fn every(interval: f64, dt: f64) -> u64 {
+    if interval > 0.0 {
+        ((interval / dt).round() as u64).max(1)
+    } else {
+        u64::MAX
+    }
+}
+
+/// Declares the tables of an experiment, one [`RowWriter`] per field (and
+/// `dir`, the run directory, for the files written once), and implements
+/// [`Tables`] for them (the lengths in field order).
+///
+/// [`RowWriter`]: shatter_io::schema::RowWriter
+macro_rules! tables {
+    ($(#[$meta:meta])* $name:ident { $($(#[$fmeta:meta])* $field:ident: $row:ty),+ $(,)? }) => {
+        $(#[$meta])*
+        pub struct $name {
+            /// The run directory.
+            pub dir: std::path::PathBuf,
+            $($(#[$fmeta])* $field: shatter_io::schema::RowWriter<$row>,)+
+        }
+
+        impl $crate::driver::Tables for $name {
+            fn create(dir: &std::path::Path) -> std::io::Result<Self> {
+                Ok($name {
+                    dir: dir.to_path_buf(),
+                    $($field: shatter_io::schema::RowWriter::create(dir)?,)+
+                })
+            }
+
+            fn resume(dir: &std::path::Path, lens: &[u64]) -> std::io::Result<Self> {
+                const N: usize = [$(stringify!($field)),+].len();
+                let mut lens = $crate::driver::table_lens::<N>(lens)?.into_iter();
+                Ok($name {
+                    dir: dir.to_path_buf(),
+                    $($field: shatter_io::schema::RowWriter::resume(
+                        dir,
+                        lens.next().expect("one length per table"),
+                    )?,)+
+                })
+            }
+
+            fn lens(&self) -> Vec<u64> {
+                vec![$(self.$field.len()),+]
+            }
+
+            fn flush(&mut self) -> std::io::Result<()> {
+                $(self.$field.flush()?;)+
+                Ok(())
+            }
+
+            fn finish(self) -> std::io::Result<()> {
+                $(self.$field.finish()?;)+
+                Ok(())
+            }
+        }
+    };
+}
+pub(crate) use tables;
 
 /// What the driver knows of a run when it ends, for the summary.
 pub struct RunRecord {
@@ -248,13 +313,19 @@ impl Signals {
     }
 }
 
-/// `shatter <experiment>`: loads the config, prepares the run directory and runs.
-pub fn run<E: Experiment>(args: &RunArgs) -> Result<(), Failure> {
-    let cfg = load::<E::Config>(E::source(), args.config.as_deref(), &args.sets, args.seed)
-        .map_err(|e| Failure {
+/// Loads the config of the command line for experiment `E`; errors exit with code 2.
+pub fn load_config<E: Experiment>(args: &RunArgs) -> Result<E::Config, Failure> {
+    load::<E::Config>(E::SOURCE, args.config.as_deref(), &args.sets, args.seed).map_err(|e| {
+        Failure {
             code: 2,
             messages: e.messages(),
-        })?;
+        }
+    })
+}
+
+/// `shatter <experiment>`: loads the config, prepares the run directory and runs.
+pub fn run<E: Experiment>(args: &RunArgs) -> Result<(), Failure> {
+    let cfg = load_config::<E>(args)?;
     let estimate = E::estimate(&cfg);
     let checked = estimate.check(available_memory());
     if args.dry_run {
@@ -288,23 +359,59 @@ pub fn run<E: Experiment>(args: &RunArgs) -> Result<(), Failure> {
         experiment.snapshot(&vtk, 0, &mut series)?;
         experiment.series_row(&mut tables)?;
         experiment.initial_rows(&mut tables)?;
-        let every = checkpoint_every.map_or(u64::MAX, |t| {
-            ((t / experiment.dt()).round() as u64).max(1)
-        });
+        let dt = experiment.clock().dt;
         let cadence = Cadence {
             snapshots: 1,
             last_row: 0,
-            checkpoint_every: every,
+            checkpoint_every: checkpoint_every.map_or(u64::MAX, |t| every(t, dt)),
             series: Vec::new(),
             build_seconds,
             wall_seconds: 0.0,
             estimated_memory_bytes: estimate.memory_bytes,
         };
-        drive(
-            experiment, tables, series, cadence, &dir, &resolved, args.quiet, threads, &signals,
+        let saver = Saver {
+            dir: &dir,
+            config_text: &resolved,
             started,
-        )
+        };
+        drive(experiment, tables, series, cadence, &saver, args.quiet, threads, &signals)
     })
+}
+
+/// Where and how the checkpoints of a run are written.
+struct Saver<'a> {
+    dir: &'a RunDir,
+    /// The text of the run's `config.toml`.
+    config_text: &'a str,
+    /// When this process started on the run.
+    started: Instant,
+}
+
+impl Saver<'_> {
+    /// Writes a checkpoint of the present state.
+    fn save<E: Experiment>(
+        &self,
+        experiment: &E,
+        tables: &mut E::Tables,
+        series: &[PvdSeries],
+        cadence: &Cadence,
+    ) -> Result<(), Failure> {
+        tables.flush()?;
+        let mut cadence = cadence.clone();
+        cadence.series = series.iter().map(|s| s.entries().to_vec()).collect();
+        cadence.wall_seconds += self.started.elapsed().as_secs_f64();
+        let saved = Saved {
+            experiment: E::NAME.to_string(),
+            shatter_version: env!("CARGO_PKG_VERSION").to_string(),
+            shatter_commit: env!("SHATTER_COMMIT").to_string(),
+            config: self.config_text.to_string(),
+            cadence,
+            tables: tables.lens(),
+            engine: experiment,
+        };
+        checkpoint::save(self.dir.root(), &checkpoint::encode(&saved))
+            .map_err(|e| Failure::run(format!("writing a checkpoint: {e}")))
+    }
 }
 
 /// The time loop, from a fresh start or a checkpoint, to the summary.
@@ -314,87 +421,77 @@ fn drive<E: Experiment>(
     mut tables: E::Tables,
     mut series: Vec<PvdSeries>,
     mut cadence: Cadence,
-    dir: &RunDir,
-    config_text: &str,
+    saver: &Saver,
     quiet: bool,
     threads: usize,
     signals: &Signals,
-    started: Instant,
 ) -> Result<(), Failure> {
+    let dir = saver.dir;
     let vtk = dir.subdir("vtk")?;
-    let series_every = experiment.series_every();
-    let snapshot_every = experiment.snapshot_every();
-    let progress = if experiment.runs_to_max_time() {
-        Progress::new(quiet, experiment.max_time(), E::NAME)
+    let every = experiment.every();
+    let clock = experiment.clock();
+    let progress = if E::RUNS_TO_MAX_TIME {
+        Progress::new(quiet, clock.max_time, E::NAME)
     } else {
         Progress::open_ended(quiet, E::NAME)
     };
     let loop_start = Instant::now();
-    let first_step = experiment.steps();
+    let first_step = clock.step;
     let mut stop = None;
     while stop.is_none() {
         if signals.caught().is_some() {
             break;
         }
-        experiment.step()?;
-        stop = experiment.stop_reason();
-        experiment.record(&mut tables, dir, stop.is_some())?;
-        let step = experiment.steps();
-        if step.is_multiple_of(series_every) || stop.is_some() {
+        stop = experiment.step()?;
+        experiment.record(&mut tables, stop.is_some())?;
+        let Clock { step, time, .. } = experiment.clock();
+        if step.is_multiple_of(every.series) || stop.is_some() {
             experiment.series_row(&mut tables)?;
             cadence.last_row = step;
         }
-        if step.is_multiple_of(snapshot_every) && stop.is_none() {
+        if step.is_multiple_of(every.snapshot) && stop.is_none() {
             experiment.snapshot(&vtk, cadence.snapshots, &mut series)?;
             cadence.snapshots += 1;
         }
         if step.is_multiple_of(cadence.checkpoint_every) && stop.is_none() {
-            save(
-                &experiment,
-                &mut tables,
-                &series,
-                &cadence,
-                dir,
-                config_text,
-                started,
-            )?;
+            saver.save(&experiment, &mut tables, &series, &cadence)?;
         }
         if step.is_multiple_of(200) {
-            progress.update(experiment.time(), step, experiment.damage());
+            progress.update(time, step, experiment.damage());
         }
     }
     progress.finish();
     let signal = signals.caught().filter(|_| stop.is_none());
     if signal.is_some() {
         // the state after the last whole step, before the final rows below
-        save(
-            &experiment,
-            &mut tables,
-            &series,
-            &cadence,
-            dir,
-            config_text,
-            started,
-        )?;
+        saver.save(&experiment, &mut tables, &series, &cadence)?;
     }
-    if cadence.last_row != experiment.steps() {
+    let clock = experiment.clock();
+    if cadence.last_row != clock.step {
         experiment.series_row(&mut tables)?;
     }
     experiment.snapshot(&vtk, cadence.snapshots, &mut series)?;
-    tables.flush()?;
+    tables.finish()?;
     let loop_seconds = loop_start.elapsed().as_secs_f64();
     let record = RunRecord {
         stop_reason: stop.unwrap_or("interrupted"),
         snapshots: cadence.snapshots as u64 + 1,
         threads: threads as u64,
         build_seconds: cadence.build_seconds,
-        wall_seconds: cadence.wall_seconds + started.elapsed().as_secs_f64(),
-        steps_per_second: (experiment.steps() - first_step) as f64 / loop_seconds.max(1e-9),
+        wall_seconds: cadence.wall_seconds + saver.started.elapsed().as_secs_f64(),
+        steps_per_second: (clock.step - first_step) as f64 / loop_seconds.max(1e-9),
         estimated_memory_bytes: cadence.estimated_memory_bytes,
     };
-    let summary = experiment.finish(tables, dir, &record)?;
+    let summary = experiment.finish(dir, &record)?;
     write_json(&dir.path("summary.json"), &summary)?;
     if !quiet {
+        println!(
+            "{} finished ({}) after {} steps, t = {:.3e} s",
+            E::NAME,
+            record.stop_reason,
+            clock.step,
+            clock.time
+        );
         E::print_summary(&summary, dir.root());
     }
     match signal {
@@ -402,7 +499,7 @@ fn drive<E: Experiment>(
             code: 128 + s as u8,
             messages: vec![format!(
                 "interrupted at t = {} s; everything up to it is in {}; continue with `shatter resume {}`",
-                experiment.time(),
+                clock.time,
                 dir.root().display(),
                 dir.root().display()
             )],
@@ -411,31 +508,47 @@ fn drive<E: Experiment>(
     }
 }
 
-/// Writes a checkpoint of the present state.
-fn save<E: Experiment>(
-    experiment: &E,
-    tables: &mut E::Tables,
-    series: &[PvdSeries],
-    cadence: &Cadence,
-    dir: &RunDir,
-    config_text: &str,
-    started: Instant,
-) -> Result<(), Failure> {
-    tables.flush()?;
-    let mut cadence = cadence.clone();
-    cadence.series = series.iter().map(|s| s.entries().to_vec()).collect();
-    cadence.wall_seconds += started.elapsed().as_secs_f64();
-    let saved = Saved {
-        experiment: E::NAME.to_string(),
-        shatter_version: env!("CARGO_PKG_VERSION").to_string(),
-        shatter_commit: env!("SHATTER_COMMIT").to_string(),
-        config: config_text.to_string(),
-        cadence,
-        tables: tables.lens(),
-        engine: experiment,
-    };
-    checkpoint::save(dir.root(), &checkpoint::encode(&saved))
-        .map_err(|e| Failure::run(format!("writing a checkpoint: {e}")))
+/// Loads and validates one point's config exactly as the subcommand would
+/// (base file, then `--set` overrides, then the seed), discarding it.
+pub type CheckConfig = fn(Option<&Path>, &[String], u64) -> Result<(), ConfigError>;
+
+/// An experiment as the campaigns, `shatter resume` and the fuzz targets know it.
+pub struct Registered {
+    /// Its subcommand, the `experiment` of its summaries and campaign files.
+    pub name: &'static str,
+    /// Its defaults and presets.
+    pub source: &'static ConfigSource<'static>,
+    /// Checks one point's config.
+    pub check: CheckConfig,
+    /// Continues a run from a checkpoint payload.
+    pub resume: fn(&ResumeArgs, &Path, &[u8]) -> Result<(), Failure>,
+}
+
+impl Registered {
+    /// The entry of experiment `E`.
+    pub const fn of<E: Experiment>() -> Registered {
+        Registered {
+            name: E::NAME,
+            source: E::SOURCE,
+            check: check_config::<E>,
+            resume: resume_as::<E>,
+        }
+    }
+}
+
+/// Every experiment the driver runs. Adding one is one entry here, provided
+/// its subcommand takes the common run options ([`RunArgs`]).
+pub const EXPERIMENTS: &[Registered] = &[
+    Registered::of::<crate::impact_run::ImpactRun>(),
+    Registered::of::<crate::bend_run::BendRun>(),
+];
+
+fn check_config<E: Experiment>(
+    base: Option<&Path>,
+    sets: &[String],
+    seed: u64,
+) -> Result<(), ConfigError> {
+    load::<E::Config>(E::SOURCE, base, sets, Some(seed)).map(drop)
 }
 
 /// Options of `shatter resume`.
@@ -457,12 +570,12 @@ pub fn resume(args: &ResumeArgs) -> Result<(), Failure> {
     let (path, payload) = checkpoint::load(&args.run).map_err(|e| restart_advice(&args.run, &e))?;
     let head: SavedHead = checkpoint::decode_head(&payload)
         .map_err(|e| restart_advice(&args.run, &CheckpointError::corrupt(&path, e)))?;
-    match head.experiment.as_str() {
-        "impact" => resume_as::<crate::impact_run::ImpactRun>(args, &path, &payload),
-        "bend" => resume_as::<crate::bend_run::BendRun>(args, &path, &payload),
-        other => Err(Failure::input(format!(
-            "{}: a checkpoint of experiment `{other}`, which this shatter cannot resume",
-            path.display()
+    match EXPERIMENTS.iter().find(|e| e.name == head.experiment) {
+        Some(e) => (e.resume)(args, &path, &payload),
+        None => Err(Failure::input(format!(
+            "{}: a checkpoint of experiment `{}`, which this shatter cannot resume",
+            path.display(),
+            head.experiment
         ))),
     }
 }
@@ -505,17 +618,20 @@ fn resume_as<E: Experiment>(args: &ResumeArgs, path: &Path, payload: &[u8]) -> R
             .zip(&saved.cadence.series)
             .map(|(s, entries)| PvdSeries::resume(vtk.join(format!("{s}.pvd")), entries.clone()))
             .collect::<std::io::Result<Vec<_>>>()?;
+        let saver = Saver {
+            dir: &dir,
+            config_text: &saved.config,
+            started,
+        };
         drive(
             saved.engine,
             tables,
             series,
             saved.cadence,
-            &dir,
-            &saved.config,
+            &saver,
             args.quiet,
             threads,
             &signals,
-            started,
         )
     })
 }
@@ -529,26 +645,58 @@ fn restart_advice(run: &Path, e: &CheckpointError) -> Failure {
     ))
 }
 
+/// The beams of a snapshot: end indices, strain and whether each is intact.
+pub struct BeamLines<'a> {
+    pub ends: &'a [[u32; 2]],
+    pub strain: Vec<f64>,
+    pub intact: &'a [bool],
+}
+
+impl<'a> BeamLines<'a> {
+    /// The beams of `ends` with their `strain` and `intact` flags.
+    pub fn new(
+        ends: &'a [[u32; 2]],
+        strain: impl Iterator<Item = f64>,
+        intact: &'a [bool],
+    ) -> BeamLines<'a> {
+        BeamLines {
+            ends,
+            strain: strain.collect(),
+            intact,
+        }
+    }
+}
+
+/// The works a summary of the model cites: the model of breakable beams
+/// (Kun and Herrmann), the experiment's own (`extra`) and the source.
+pub fn citations(extra: &[&str]) -> Vec<String> {
+    std::iter::once("F. Kun, H. J. Herrmann, Phys. Rev. B 59, 2623 (1999)")
+        .chain(extra.iter().copied())
+        .chain(std::iter::once(
+            "G. Timár, PhD thesis, University of Debrecen (2012)",
+        ))
+        .map(String::from)
+        .collect()
+}
+
 /// Writes `beams_{index}.vtu` (the beams as lines between the particle or
 /// polygon `centres`, with their strain and whether they are intact) and adds
 /// it to `series` at simulated time `time`: the beam snapshot of every experiment.
 pub fn beam_snapshot(
-    vtk_dir: &Path,
+    vtk: &Path,
     (index, time): (usize, f64),
     centres: &[[f64; 3]],
-    ends: &[[u32; 2]],
-    strain: &[f64],
-    intact: &[bool],
+    beams: &BeamLines,
     series: &mut PvdSeries,
 ) -> Result<(), Failure> {
-    let lines: Vec<(u32, u32)> = ends.iter().map(|e| (e[0], e[1])).collect();
-    let intact: Vec<i32> = intact.iter().map(|&ok| i32::from(ok)).collect();
+    let lines: Vec<(u32, u32)> = beams.ends.iter().map(|e| (e[0], e[1])).collect();
+    let intact: Vec<i32> = beams.intact.iter().map(|&ok| i32::from(ok)).collect();
     let name = format!("beams_{index:06}.vtu");
     shatter_io::vtk::write_lines(
-        &vtk_dir.join(&name),
+        &vtk.join(&name),
         centres,
         &lines,
-        &[("strain", strain)],
+        &[("strain", &beams.strain)],
         &[("intact", &intact)],
         shatter_io::vtk::Encoding::Base64,
     )

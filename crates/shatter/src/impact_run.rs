@@ -11,7 +11,7 @@ use shatter_3d::config::{BREAKING_PRESETS, DEFAULT_TOML, ImpactConfig};
 use shatter_3d::fragments::splash_angle;
 use shatter_3d::impact::{Impact, StopReason, packing_params};
 use shatter_analysis::mean_mass::moment_ratio;
-use shatter_io::config::{ConfigSource, Preset, load};
+use shatter_io::config::{ConfigSource, Preset};
 use shatter_io::rundir::RunDir;
 use shatter_io::schema::{
     BreakRow, FragmentHistoryRow, FragmentRow, HealRow, ImpactSummary, ImpactTimeseriesRow,
@@ -19,7 +19,9 @@ use shatter_io::schema::{
 };
 use shatter_io::vtk::{Encoding, PvdSeries, write_spheres};
 
-use crate::driver::{Experiment, RunRecord, Tables, beam_snapshot, table_lens};
+use crate::driver::{
+    BeamLines, Clock, Every, Experiment, RunRecord, beam_snapshot, citations, every, tables,
+};
 use crate::limits::{Estimate, count_of};
 use crate::{Failure, RunArgs};
 
@@ -43,16 +45,6 @@ const fn preset(k: usize) -> Preset<'static> {
 
 /// The sample moves towards the plate along −z (docs/model.md §3.4).
 const IMPACT_DIRECTION: DVec3 = DVec3::NEG_Z;
-
-/// Loads the impact config of the command line; errors exit with code 2.
-pub fn load_config(args: &RunArgs) -> Result<ImpactConfig, Failure> {
-    load::<ImpactConfig>(&SOURCE, args.config.as_deref(), &args.sets, args.seed).map_err(|e| {
-        Failure {
-            code: 2,
-            messages: e.messages(),
-        }
-    })
-}
 
 /// Builds the sample of a config: the packing (from the cache when allowed)
 /// and its Delaunay bonds.
@@ -92,62 +84,17 @@ fn plate_overlap_warning(ratio: f64, cfg: &ImpactConfig) -> Option<String> {
 #[derive(Serialize, Deserialize)]
 pub struct ImpactRun {
     impact: Impact,
-    series_every: u64,
-    snapshot_every: u64,
+    every: Every,
     fragment_every: u64,
 }
 
-/// The tables an impact appends to.
-pub struct ImpactTables {
-    breaks: RowWriter<BreakRow>,
-    heals: RowWriter<HealRow>,
-    series: RowWriter<ImpactTimeseriesRow>,
-    history: RowWriter<FragmentHistoryRow>,
-}
-
-impl Tables for ImpactTables {
-    fn create(dir: &Path) -> std::io::Result<Self> {
-        Ok(ImpactTables {
-            breaks: RowWriter::create(dir)?,
-            heals: RowWriter::create(dir)?,
-            series: RowWriter::create(dir)?,
-            history: RowWriter::create(dir)?,
-        })
-    }
-
-    fn resume(dir: &Path, lens: &[u64]) -> std::io::Result<Self> {
-        let [breaks, heals, series, history] = table_lens(lens)?;
-        Ok(ImpactTables {
-            breaks: RowWriter::resume(dir, breaks)?,
-            heals: RowWriter::resume(dir, heals)?,
-            series: RowWriter::resume(dir, series)?,
-            history: RowWriter::resume(dir, history)?,
-        })
-    }
-
-    fn lens(&self) -> Vec<u64> {
-        vec![
-            self.breaks.len(),
-            self.heals.len(),
-            self.series.len(),
-            self.history.len(),
-        ]
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.breaks.flush()?;
-        self.heals.flush()?;
-        self.series.flush()?;
-        self.history.flush()
-    }
-}
-
-/// Steps of a cadence of `interval` seconds; `u64::MAX` (never) for 0.
-pub fn every(interval: f64, dt: f64) -> u64 {
-    if interval > 0.0 {
-        ((interval / dt).round() as u64).max(1)
-    } else {
-        u64::MAX
+tables! {
+    /// The tables an impact appends to.
+    ImpactTables {
+        breaks: BreakRow,
+        heals: HealRow,
+        series: ImpactTimeseriesRow,
+        history: FragmentHistoryRow,
     }
 }
 
@@ -174,14 +121,13 @@ impl ImpactRun {
 
 impl Experiment for ImpactRun {
     const NAME: &'static str = "impact";
+    const SOURCE: &'static ConfigSource<'static> = &SOURCE;
     const SERIES: &'static [&'static str] = &["particles", "beams"];
+    /// An impact stops when breaking has ceased, usually long before `run.max_time`.
+    const RUNS_TO_MAX_TIME: bool = false;
     type Config = ImpactConfig;
     type Tables = ImpactTables;
     type Summary = ImpactSummary;
-
-    fn source() -> &'static ConfigSource<'static> {
-        &SOURCE
-    }
 
     /// N = φ (R/r̄)³ particles of mean radius r̄ = (d_large + d_small)/4.
     fn estimate(cfg: &ImpactConfig) -> Estimate {
@@ -199,51 +145,36 @@ impl Experiment for ImpactRun {
         let dt = cfg.run.dt;
         Ok(ImpactRun {
             impact: build_impact(cfg),
-            series_every: ((cfg.output.timeseries_interval / dt).round() as u64).max(1),
-            snapshot_every: every(cfg.output.snapshot_interval, dt),
+            every: Every {
+                series: ((cfg.output.timeseries_interval / dt).round() as u64).max(1),
+                snapshot: every(cfg.output.snapshot_interval, dt),
+            },
             fragment_every: every(cfg.output.fragment_interval, dt),
         })
     }
 
-    fn step(&mut self) -> Result<(), Failure> {
-        self.impact.step().map_err(|e| Failure::run(e.to_string()))
+    fn step(&mut self) -> Result<Option<&'static str>, Failure> {
+        let impact = &mut self.impact;
+        impact.step().map_err(|e| Failure::run(e.to_string()))?;
+        Ok(impact.stop_reason().map(StopReason::as_str))
     }
 
-    fn stop_reason(&self) -> Option<&'static str> {
-        self.impact.stop_reason().map(StopReason::as_str)
-    }
-
-    fn steps(&self) -> u64 {
-        self.impact.solid.step
-    }
-
-    fn time(&self) -> f64 {
-        self.impact.solid.time
-    }
-
-    fn dt(&self) -> f64 {
-        self.impact.config.run.dt
-    }
-
-    fn max_time(&self) -> f64 {
-        self.impact.config.run.max_time
-    }
-
-    /// An impact stops when breaking has ceased, usually long before `run.max_time`.
-    fn runs_to_max_time(&self) -> bool {
-        false
+    fn clock(&self) -> Clock {
+        let (solid, run) = (&self.impact.solid, &self.impact.config.run);
+        Clock {
+            step: solid.step,
+            time: solid.time,
+            dt: run.dt,
+            max_time: run.max_time,
+        }
     }
 
     fn damage(&self) -> f64 {
         self.impact.damage()
     }
 
-    fn series_every(&self) -> u64 {
-        self.series_every
-    }
-
-    fn snapshot_every(&self) -> u64 {
-        self.snapshot_every
+    fn every(&self) -> Every {
+        self.every
     }
 
     fn initial_rows(&mut self, tables: &mut ImpactTables) -> Result<(), Failure> {
@@ -253,12 +184,7 @@ impl Experiment for ImpactRun {
         Ok(())
     }
 
-    fn record(
-        &mut self,
-        tables: &mut ImpactTables,
-        _dir: &RunDir,
-        stopping: bool,
-    ) -> Result<(), Failure> {
+    fn record(&mut self, tables: &mut ImpactTables, stopping: bool) -> Result<(), Failure> {
         for e in self.impact.solid.events() {
             tables.breaks.write(&BreakRow::of(e))?;
         }
@@ -304,12 +230,7 @@ impl Experiment for ImpactRun {
             .map_err(|e| Failure::run(e.to_string()))
     }
 
-    fn snapshot(
-        &self,
-        vtk_dir: &Path,
-        index: usize,
-        series: &mut [PvdSeries],
-    ) -> Result<(), Failure> {
+    fn snapshot(&self, vtk: &Path, index: usize, series: &mut [PvdSeries]) -> Result<(), Failure> {
         let impact = &self.impact;
         let p = &impact.solid.particles;
         let centres: Vec<[f64; 3]> = p.translation.x.iter().map(|x| x.to_array()).collect();
@@ -318,7 +239,7 @@ impl Experiment for ImpactRun {
         let ids: Vec<i32> = ids.iter().map(|&f| f as i32).collect();
         let name = format!("particles_{index:06}.vtu");
         write_spheres(
-            &vtk_dir.join(&name),
+            &vtk.join(&name),
             &centres,
             &p.radius,
             &velocities,
@@ -328,28 +249,17 @@ impl Experiment for ImpactRun {
         .map_err(|e| Failure::run(format!("writing {name}: {e}")))?;
         series[0].add(impact.solid.time, &name)?;
         let b = &impact.solid.beams;
-        let strain: Vec<f64> = b.state.iter().map(|s| s.strain).collect();
+        let beams = BeamLines::new(&b.ends, b.state.iter().map(|s| s.strain), &b.intact);
         beam_snapshot(
-            vtk_dir,
+            vtk,
             (index, impact.solid.time),
             &centres,
-            &b.ends,
-            &strain,
-            &b.intact,
+            &beams,
             &mut series[1],
         )
     }
 
-    fn finish(
-        &mut self,
-        tables: ImpactTables,
-        dir: &RunDir,
-        run: &RunRecord,
-    ) -> Result<ImpactSummary, Failure> {
-        tables.breaks.finish()?;
-        tables.heals.finish()?;
-        tables.series.finish()?;
-        tables.history.finish()?;
+    fn finish(&mut self, dir: &RunDir, run: &RunRecord) -> Result<ImpactSummary, Failure> {
         let kinetic_energy = self.impact.solid.kinetic_energy();
         let elastic_energy = self.impact.solid.elastic_energy();
         let impact = &self.impact;
@@ -426,8 +336,7 @@ impl Experiment for ImpactRun {
             coordination: impact.coordination,
             first_break_step: impact.first_break(),
             fragments: fragments.len() as u64,
-            single_particle_fragments: fragments.iter().filter(|f| f.particles == 1).count()
-                as u64,
+            single_particle_fragments: fragments.iter().filter(|f| f.particles == 1).count() as u64,
             total_mass,
             m_max,
             m_max_over_m_tot: m_max / total_mass,
@@ -447,21 +356,13 @@ impl Experiment for ImpactRun {
             last_contact_time: Some(impact.last_contact_time),
             neighbour_rebuilds: impact.solid.rebuilds,
             cost: run.cost(),
-            citations: vec![
-                "F. Kun, H. J. Herrmann, Phys. Rev. B 59, 2623 (1999)".into(),
-                "H. A. Carmona, F. K. Wittel, F. Kun, H. J. Herrmann, Phys. Rev. E 77, 051302 (2008)"
-                    .into(),
-                "G. Timár, PhD thesis, University of Debrecen (2012)".into(),
-            ],
+            citations: citations(&[
+                "H. A. Carmona, F. K. Wittel, F. Kun, H. J. Herrmann, Phys. Rev. E 77, 051302 (2008)",
+            ]),
         })
     }
 
     fn print_summary(s: &ImpactSummary, dir: &Path) {
-        let p = &s.provenance;
-        println!(
-            "impact finished ({}) after {} steps, t = {:.3e} s",
-            p.stop_reason, p.steps, p.time
-        );
         println!("  particles            {}", s.particles);
         println!(
             "  beams                {} (mean coordination {:.2})",

@@ -757,18 +757,10 @@ fn exported_fragment_masses_give_the_mass_distributions() {
 #[test]
 fn a_terminated_sweep_resumes_its_point_from_the_checkpoint() {
     let scratch = Scratch::new("sigterm-sweep");
-    let sets = [
-        "bar.length_cells=24",
-        "bar.depth_cells=12",
-        "plates.side_cells=4",
-        "plates.support_inset_cells=3",
-        "plates.velocity=2.0",
-        "run.max_time=6e-4",
-        "output.snapshot_interval=0",
-    ];
+    let sets = common::and(common::SMALL_BEND, "output.snapshot_interval=0");
     let campaign = scratch.path("bend-term.toml");
     let mut text = String::from("experiment = \"bend\"\nseeds = [7]\n\n[set]\n");
-    for s in sets {
+    for s in &sets {
         let (key, value) = s.split_once('=').unwrap();
         text.push_str(&format!("\"{key}\" = {value}\n"));
     }

@@ -17,30 +17,7 @@ use std::path::Path;
 use sha2::{Digest, Sha256};
 
 mod common;
-use common::{Scratch, shatter};
-
-/// A 2 mm sample at 80 m/s with the bending-healing preset and a short
-/// healing time: breaks, heals and some fragments within 6000 steps.
-const IMPACT: &[&str] = &[
-    "sample.radius=2e-3",
-    "sample.cache_packings=false",
-    "impact.velocity=80",
-    "breaking.preset=bending-healing",
-    "breaking.healing_time=1e-6",
-    "run.max_time=6e-5",
-    "output.snapshot_interval=0",
-];
-
-/// The small bar of tests/bend_run.rs, run past the crack's half height.
-const BEND: &[&str] = &[
-    "bar.length_cells=24",
-    "bar.depth_cells=12",
-    "plates.side_cells=4",
-    "plates.support_inset_cells=3",
-    "plates.velocity=2.0",
-    "run.max_time=6e-4",
-    "output.snapshot_interval=0",
-];
+use common::{SHORT_IMPACT, SMALL_BEND, Scratch, and, shatter};
 
 const IMPACT_DIGESTS: &[(&str, &str)] = &[
     (
@@ -137,11 +114,13 @@ fn check(experiment: &str, sets: &[&str], threads: &str, expected: &[(&str, &str
 
 #[test]
 fn impact_tables_keep_their_bytes() {
-    check("impact", IMPACT, "1", IMPACT_DIGESTS);
-    check("impact", IMPACT, "2", IMPACT_DIGESTS);
+    let impact = and(SHORT_IMPACT, "output.snapshot_interval=0");
+    check("impact", &impact, "1", IMPACT_DIGESTS);
+    check("impact", &impact, "2", IMPACT_DIGESTS);
 }
 
 #[test]
 fn bend_tables_keep_their_bytes() {
-    check("bend", BEND, "2", BEND_DIGESTS);
+    let bend = and(SMALL_BEND, "output.snapshot_interval=0");
+    check("bend", &bend, "2", BEND_DIGESTS);
 }

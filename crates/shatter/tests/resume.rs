@@ -11,18 +11,8 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{Scratch, shatter};
+use common::{SHORT_IMPACT, SMALL_BEND, Scratch, and, shatter};
 
-/// The impact of tests/golden.rs: breaks, heals and fragments in 6000 steps.
-const IMPACT: &[&str] = &[
-    "sample.radius=2e-3",
-    "sample.cache_packings=false",
-    "impact.velocity=80",
-    "breaking.preset=bending-healing",
-    "breaking.healing_time=1e-6",
-    "run.max_time=6e-5",
-    "output.snapshot_interval=1e-5",
-];
 const IMPACT_TABLES: &[&str] = &[
     "breaks.csv",
     "fragments.csv",
@@ -33,16 +23,6 @@ const IMPACT_TABLES: &[&str] = &[
     "vtk/particles.pvd",
 ];
 
-/// The bend of tests/golden.rs.
-const BEND: &[&str] = &[
-    "bar.length_cells=24",
-    "bar.depth_cells=12",
-    "plates.side_cells=4",
-    "plates.support_inset_cells=3",
-    "plates.velocity=2.0",
-    "run.max_time=6e-4",
-    "output.snapshot_interval=1e-4",
-];
 const BEND_TABLES: &[&str] = &[
     "breaks.csv",
     "timeseries.csv",
@@ -51,6 +31,11 @@ const BEND_TABLES: &[&str] = &[
     "stress_map.csv",
     "vtk/polygons.pvd",
 ];
+
+/// The impact of tests/golden.rs with a snapshot every 1e-5 s.
+fn impact() -> Vec<&'static str> {
+    and(SHORT_IMPACT, "output.snapshot_interval=1e-5")
+}
 
 fn args<'a>(
     experiment: &'a str,
@@ -168,12 +153,18 @@ fn killed_and_resumed(
 
 #[test]
 fn a_killed_impact_resumes_to_the_same_bytes() {
-    killed_and_resumed("impact", IMPACT, "5e-6", IMPACT_TABLES, &[0, 60, 200]);
+    killed_and_resumed("impact", &impact(), "5e-6", IMPACT_TABLES, &[0, 60, 200]);
 }
 
 #[test]
 fn a_killed_bend_resumes_to_the_same_bytes() {
-    killed_and_resumed("bend", BEND, "3e-5", BEND_TABLES, &[0, 300, 1000]);
+    killed_and_resumed(
+        "bend",
+        &and(SMALL_BEND, "output.snapshot_interval=1e-4"),
+        "3e-5",
+        BEND_TABLES,
+        &[0, 300, 1000],
+    );
 }
 
 #[test]
@@ -181,13 +172,18 @@ fn sigterm_interrupts_with_143_and_resume_finishes() {
     let scratch = Scratch::new("sigterm");
     let whole = scratch.path("whole");
     let out = whole.display().to_string();
-    let output = shatter(&scratch.0, &args("impact", &out, IMPACT, &[]));
+    let output = shatter(&scratch.0, &args("impact", &out, &impact(), &[]));
     assert_eq!(output.status.code(), Some(0));
     let run = scratch.path("term");
     let out = run.display().to_string();
     let mut child = start(
         &scratch.0,
-        &args("impact", &out, IMPACT, &["--checkpoint-interval", "5e-6"]),
+        &args(
+            "impact",
+            &out,
+            &impact(),
+            &["--checkpoint-interval", "5e-6"],
+        ),
     );
     wait_for(&run.join("checkpoint.bin"), &mut child);
     // SAFETY: kill(2) on the pid of a child we have not reaped.
@@ -213,7 +209,12 @@ fn a_damaged_checkpoint_is_refused_with_advice() {
     let out = run.display().to_string();
     let mut child = start(
         &scratch.0,
-        &args("impact", &out, IMPACT, &["--checkpoint-interval", "5e-6"]),
+        &args(
+            "impact",
+            &out,
+            &impact(),
+            &["--checkpoint-interval", "5e-6"],
+        ),
     );
     wait_for(&run.join("checkpoint.prev.bin"), &mut child);
     // the newest is renamed to .prev before the next one is written
