@@ -834,8 +834,20 @@ fn syntax_error(
     }
 }
 
+/// The name of `valid` closest to `name` (case-insensitive Levenshtein
+/// distance at most a third of its length, at least 1), for "did you mean".
+pub fn closest<'k>(name: &str, valid: &[&'k str]) -> Option<&'k str> {
+    let name = name.to_lowercase();
+    valid
+        .iter()
+        .map(|v| (strsim::levenshtein(&name, &v.to_lowercase()), *v))
+        .filter(|(d, v)| *d <= (v.chars().count() / 3).max(1))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, v)| v)
+}
+
 /// 1-based line and column (in characters) of a byte offset.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let mut offset = offset.min(text.len());
     while !text.is_char_boundary(offset) {
         offset -= 1;
@@ -911,17 +923,8 @@ fn suggest(defaults: &toml::Table, path: &[String]) -> (Option<String>, Vec<Stri
             .collect::<Vec<_>>()
             .join(".")
     };
-    let close = siblings
-        .iter()
-        .map(|s| {
-            (
-                strsim::levenshtein(&leaf.to_lowercase(), &s.to_lowercase()),
-                s,
-            )
-        })
-        .filter(|(d, s)| *d <= (s.chars().count() / 3).max(1))
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, s)| prefix(s));
+    let names: Vec<&str> = siblings.iter().map(String::as_str).collect();
+    let close = closest(leaf, &names).map(prefix);
     // A key put in the wrong table, e.g. `radius` under [material].
     let elsewhere = || {
         let mut all = Vec::new();

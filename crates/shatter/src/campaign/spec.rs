@@ -6,7 +6,7 @@ use std::collections::{HashMap, HashSet};
 use std::fmt::Display;
 use std::path::{Path, PathBuf};
 
-use shatter_io::config::{ConfigError, Origin};
+use shatter_io::config::{ConfigError, Origin, closest, line_column};
 use shatter_io::rundir::format_f64;
 use toml_edit::{Item, TableLike, Value};
 
@@ -908,30 +908,6 @@ fn is_valid_name(name: &str) -> bool {
         && name
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || "._+-".contains(c))
-}
-
-/// The closest of `valid` to `key`, if close enough to be a typo.
-fn closest<'k>(key: &str, valid: &[&'k str]) -> Option<&'k str> {
-    valid
-        .iter()
-        .map(|v| (strsim::levenshtein(&key.to_lowercase(), v), *v))
-        .filter(|(d, v)| *d <= (v.len() / 3).max(1))
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, v)| v)
-}
-
-/// 1-based line and column (in characters) of a byte offset.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let mut offset = offset.min(text.len());
-    while !text.is_char_boundary(offset) {
-        offset -= 1;
-    }
-    let before = &text[..offset];
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    (
-        before.matches('\n').count() + 1,
-        before[line_start..].chars().count() + 1,
-    )
 }
 
 /// Short names of the grid axes for directory labels: the initials of the
