@@ -648,6 +648,15 @@ pub trait Summary: Serialize + DeserializeOwned {
     const EXPERIMENT: &'static str;
 }
 
+/// The summary of a time loop over bodies (particles, polygons): what the
+/// cost estimate of a campaign reads from its finished points.
+pub trait RunSummary: Summary {
+    fn provenance(&self) -> &Provenance;
+    fn cost(&self) -> &Cost;
+    /// The particles or polygons of the run.
+    fn bodies(&self) -> u64;
+}
+
 /// What every summary starts with: the program, the layout and the run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Provenance {
@@ -761,6 +770,18 @@ impl Summary for ImpactSummary {
     const EXPERIMENT: &'static str = "impact";
 }
 
+impl RunSummary for ImpactSummary {
+    fn provenance(&self) -> &Provenance {
+        &self.provenance
+    }
+    fn cost(&self) -> &Cost {
+        &self.cost
+    }
+    fn bodies(&self) -> u64 {
+        self.particles
+    }
+}
+
 /// `summary.json` of `shatter bend` (docs/experiments.md, part A).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BendSummary {
@@ -818,6 +839,18 @@ pub struct BendSummary {
 
 impl Summary for BendSummary {
     const EXPERIMENT: &'static str = "bend";
+}
+
+impl RunSummary for BendSummary {
+    fn provenance(&self) -> &Provenance {
+        &self.provenance
+    }
+    fn cost(&self) -> &Cost {
+        &self.cost
+    }
+    fn bodies(&self) -> u64 {
+        self.polygons
+    }
 }
 
 /// `summary.json` of `shatter fbm` (docs/experiments.md, part D).

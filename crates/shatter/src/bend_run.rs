@@ -42,6 +42,28 @@ pub fn load_transfer_time(cfg: &BendConfig) -> f64 {
     cfg.bar.cell_size / c
 }
 
+/// The time step of the bar of `cfg` (s), remembered per bar: the configs
+/// that differ only in `seed` and `[breaking]` share it.
+fn time_step(cfg: &BendConfig) -> Result<f64, Failure> {
+    use std::collections::HashMap;
+    use std::sync::Mutex;
+    static STEPS: Mutex<Option<HashMap<String, f64>>> = Mutex::new(None);
+    let mut bar = cfg.clone();
+    bar.seed = 0;
+    bar.breaking = BendConfig::default().breaking;
+    let key = shatter_io::config::to_resolved_toml(&bar);
+    let mut steps = STEPS.lock().unwrap_or_else(|e| e.into_inner());
+    let steps = steps.get_or_insert_with(HashMap::new);
+    if let Some(&dt) = steps.get(&key) {
+        return Ok(dt);
+    }
+    let dt = Bend::new(cfg)
+        .map_err(|e| Failure::input(e.to_string()))?
+        .dt;
+    steps.insert(key, dt);
+    Ok(dt)
+}
+
 /// The bending experiment as the driver runs it.
 #[derive(Serialize, Deserialize)]
 pub struct BendRun {
@@ -102,6 +124,10 @@ impl Experiment for BendRun {
     type Config = BendConfig;
     type Tables = BendTables;
     type Summary = BendSummary;
+    /// The medium campaign's bars (100 × 50 cells), one thread on a loaded
+    /// core: 590–1150 ns per polygon-step; `shatter bench bend`, thesis bar,
+    /// 1 thread: 362 ns (BENCHMARKS.md).
+    const CPU_SECONDS_PER_BODY_STEP: f64 = 6.0e-7;
 
     /// One polygon per cell of the bar.
     fn estimate(cfg: &BendConfig) -> Estimate {
@@ -111,6 +137,13 @@ impl Experiment for BendRun {
         Estimate::of("polygons", polygons, 300.0, t, o.snapshot_interval)
             .with_rows(count_of(t, o.timeseries_interval))
             .with_limits(cfg.run.max_memory_gib, o.max_snapshots, o.max_rows)
+    }
+
+    /// The time step follows from the fastest beam of the tessellation, so
+    /// the bar is built to know it (0.1 s for 5000 polygons); points that
+    /// differ only in seed and breaking share one build.
+    fn max_steps(cfg: &BendConfig) -> Result<f64, Failure> {
+        Ok((cfg.run.max_time / time_step(cfg)?).ceil())
     }
 
     fn build(cfg: &BendConfig) -> Result<Self, Failure> {

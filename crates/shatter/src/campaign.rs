@@ -8,6 +8,7 @@
 //! run directory appears under its final name only once the run is complete.
 
 mod collect;
+mod cost;
 mod experiment;
 mod layout;
 mod manifest;

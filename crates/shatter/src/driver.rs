@@ -64,7 +64,11 @@ pub trait Experiment: Sized + Send + Serialize + DeserializeOwned {
     /// Its tables.
     type Tables: Tables;
     /// Its `summary.json`.
-    type Summary: schema::Summary;
+    type Summary: schema::RunSummary;
+    /// CPU seconds per body-step (particle- or polygon-step) of one thread
+    /// on the reference machine (BENCHMARKS.md): the cost estimate of a
+    /// campaign before any of its points has run.
+    const CPU_SECONDS_PER_BODY_STEP: f64;
 
     /// Whether the run usually goes on to `run.max_time`: then the
     /// progress bar fills towards it, else it is a spinner.
@@ -72,6 +76,8 @@ pub trait Experiment: Sized + Send + Serialize + DeserializeOwned {
 
     /// What a run of `cfg` would need, before it is built (docs/architecture.md, "Limits").
     fn estimate(cfg: &Self::Config) -> Estimate;
+    /// The most steps a run of `cfg` takes: `run.max_time` over its time step.
+    fn max_steps(cfg: &Self::Config) -> Result<f64, Failure>;
     /// Builds the sample (or bar) of a config.
     fn build(cfg: &Self::Config) -> Result<Self, Failure>;
     /// Files written once, after the build (e.g. `interface.csv`).
@@ -512,6 +518,10 @@ fn drive<E: Experiment>(
 /// (base file, then `--set` overrides, then the seed), discarding it.
 pub type CheckConfig = fn(Option<&Path>, &[String], u64) -> Result<(), ConfigError>;
 
+/// The size of one point of a campaign from its config (base file, `--set`
+/// overrides, seed), for the cost estimate of `shatter sweep --dry-run`.
+pub type PlanPoint = fn(Option<&Path>, &[String], u64) -> Result<Plan, Failure>;
+
 /// An experiment as the campaigns, `shatter resume` and the fuzz targets know it.
 pub struct Registered {
     /// Its subcommand, the `experiment` of its summaries and campaign files.
@@ -522,6 +532,30 @@ pub struct Registered {
     pub check: CheckConfig,
     /// Continues a run from a checkpoint payload.
     pub resume: fn(&ResumeArgs, &Path, &[u8]) -> Result<(), Failure>,
+    /// What one point would cost, from its config.
+    pub plan: PlanPoint,
+    /// What a finished point cost, from its run directory.
+    pub measured: fn(&Path) -> Option<Measured>,
+    /// [`Experiment::CPU_SECONDS_PER_BODY_STEP`].
+    pub cpu_seconds_per_body_step: f64,
+}
+
+/// The size of one run, known from its config before it runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plan {
+    /// Particles or polygons.
+    pub bodies: f64,
+    /// The most steps it can take (`run.max_time` over the time step).
+    pub max_steps: f64,
+}
+
+/// What a finished run cost, from its summary.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measured {
+    pub bodies: f64,
+    pub steps: f64,
+    /// Wall time × threads (s).
+    pub cpu_seconds: f64,
 }
 
 impl Registered {
@@ -532,6 +566,9 @@ impl Registered {
             source: E::SOURCE,
             check: check_config::<E>,
             resume: resume_as::<E>,
+            plan: plan_of::<E>,
+            measured: measured_of::<E>,
+            cpu_seconds_per_body_step: E::CPU_SECONDS_PER_BODY_STEP,
         }
     }
 }
@@ -549,6 +586,32 @@ fn check_config<E: Experiment>(
     seed: u64,
 ) -> Result<(), ConfigError> {
     load::<E::Config>(E::SOURCE, base, sets, Some(seed)).map(drop)
+}
+
+fn plan_of<E: Experiment>(
+    base: Option<&Path>,
+    sets: &[String],
+    seed: u64,
+) -> Result<Plan, Failure> {
+    let cfg = load::<E::Config>(E::SOURCE, base, sets, Some(seed)).map_err(|e| Failure {
+        code: 2,
+        messages: e.messages(),
+    })?;
+    Ok(Plan {
+        bodies: E::estimate(&cfg).bodies,
+        max_steps: E::max_steps(&cfg)?,
+    })
+}
+
+fn measured_of<E: Experiment>(dir: &Path) -> Option<Measured> {
+    use schema::RunSummary;
+    let s: E::Summary = schema::read_summary(dir).ok()?;
+    let cost = s.cost();
+    Some(Measured {
+        bodies: s.bodies() as f64,
+        steps: s.provenance().steps as f64,
+        cpu_seconds: cost.wall_seconds * cost.threads as f64,
+    })
 }
 
 /// Options of `shatter resume`.

@@ -125,6 +125,9 @@ impl Experiment for ImpactRun {
     const SERIES: &'static [&'static str] = &["particles", "beams"];
     /// An impact stops when breaking has ceased, usually long before `run.max_time`.
     const RUNS_TO_MAX_TIME: bool = false;
+    /// `shatter bench impact`, R = 8.12 mm, Gear 6, 1 thread: 709–860 ns per
+    /// particle-step (BENCHMARKS.md, 2026-12-13 and 2026-12-21).
+    const CPU_SECONDS_PER_BODY_STEP: f64 = 8.0e-7;
     type Config = ImpactConfig;
     type Tables = ImpactTables;
     type Summary = ImpactSummary;
@@ -139,6 +142,10 @@ impl Experiment for ImpactRun {
         Estimate::of("particles", particles, 320.0, t, o.snapshot_interval)
             .with_rows(count_of(t, o.timeseries_interval) + count_of(t, o.fragment_interval))
             .with_limits(cfg.run.max_memory_gib, o.max_snapshots, o.max_rows)
+    }
+
+    fn max_steps(cfg: &ImpactConfig) -> Result<f64, Failure> {
+        Ok((cfg.run.max_time / cfg.run.dt).ceil())
     }
 
     fn build(cfg: &ImpactConfig) -> Result<Self, Failure> {

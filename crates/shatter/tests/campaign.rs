@@ -135,6 +135,28 @@ fn sweep_and_collect_give_one_row_per_point() {
     sweep(&scratch.0, &smoke_campaign(), &out, &["--jobs", "2"]);
     let table = collect(&scratch.0, &out);
 
+    // The cost estimate of a finished campaign: nothing left to run, and the
+    // figures measured on its four points.
+    let plan = shatter(
+        &scratch.0,
+        &[
+            "sweep",
+            &smoke_campaign().display().to_string(),
+            "--dry-run",
+            "--out",
+            &out.display().to_string(),
+        ],
+    );
+    assert_success(&plan, "shatter sweep --dry-run of a finished campaign");
+    let plan = String::from_utf8_lossy(&plan.stdout);
+    for needle in [
+        "estimated cost: 0.0 CPU hours for the points to run (0.0 h",
+        "(median of 4 finished points)",
+        "median of 4 finished points",
+    ] {
+        assert!(plan.contains(needle), "no {needle:?} in {plan}");
+    }
+
     assert_eq!(
         &table.header[..4],
         ["point", "run_dir", "seed", "impact.velocity"]
@@ -452,6 +474,19 @@ fn dry_run_lists_the_points_and_writes_nothing() {
     ] {
         assert!(listing.contains(line), "no {line} in {listing}");
     }
+    // 4 points of a 1.5 mm sample (under 100 particles) up to run.max_time
+    // (50 000 steps) at the reference 800 ns per particle-step: some CPU
+    // seconds, between 1e-4 and 0.1 CPU hours.
+    let estimate = listing
+        .lines()
+        .find_map(|l| l.strip_prefix("estimated cost: "))
+        .unwrap_or_else(|| panic!("no estimate in {listing}"));
+    let hours: f64 = estimate.split(' ').next().unwrap().parse().unwrap();
+    assert!((1e-4..0.1).contains(&hours), "{estimate}");
+    assert!(
+        listing.contains("reference figure") && listing.contains("an upper bound"),
+        "{listing}"
+    );
     assert!(!scratch.path("runs").exists(), "--dry-run wrote runs/");
 }
 

@@ -112,6 +112,8 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let has_manifest = check_directory(&layout, &manifest)?;
     if args.dry_run {
         print_plan(&campaign, &points, &layout);
+        let cost = super::cost::estimate(&campaign, &points, &layout)?;
+        println!("{}", cost.describe(crate::limits::cores()));
         return Ok(());
     }
     let exe = std::env::current_exe()
