@@ -624,6 +624,11 @@ impl Solid {
         &self.reaction
     }
 
+    /// Candidate contact pairs (within r_i + r_j + skin), bonded ones included.
+    pub fn contact_pairs(&self) -> usize {
+        self.contacts.list.pairs.len()
+    }
+
     /// Advances the solid by one time step.
     pub fn step(&mut self) {
         let dt = self.params.dt;

@@ -70,7 +70,53 @@ pub struct BenchArgs {
     /// from the bar at rest, with only the plates touching.
     #[arg(long, default_value_t = 1e-3)]
     pub prestrain: f64,
+    /// Impact: run the whole run, to its stop rule or `run.max_time`, instead
+    /// of a fixed number of steps (the warm-up is then 0): the cost of a real run.
+    #[arg(long, conflicts_with_all = ["steps", "warmup"])]
+    pub until_stop: bool,
+    /// Impact: write the time of each stage per window of `--stages-every`
+    /// steps, with the intact beams, contact pairs and fragments, to this CSV
+    /// (one file per thread count: `NAME.t<threads>.csv`).
+    #[arg(long)]
+    pub stages: Option<PathBuf>,
+    /// Steps per row of `--stages`.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub stages_every: u64,
 }
+
+/// The header of `--stages`: the window's end, then seconds per stage in the window.
+const STAGES_HEADER: &str = "step,time,wall_seconds,predict,neighbours,beams,breaks,contacts,gather,correct,heal,intact_beams,contact_pairs,fragments,damage";
+
+/// One row of `--stages`: the stage seconds since `before`, and the state now.
+fn stages_row(impact: &shatter_3d::impact::Impact, before: &Timers3, wall: f64) -> String {
+    let t = &impact.solid.timers;
+    let d = [
+        t.predict - before.predict,
+        t.neighbours - before.neighbours,
+        t.beams - before.beams,
+        t.breaks - before.breaks,
+        t.contacts - before.contacts,
+        t.gather - before.gather,
+        t.correct - before.correct,
+        t.heal - before.heal,
+    ];
+    let solid = &impact.solid;
+    let intact = solid.beams.len() - solid.beams.broken();
+    let cells: Vec<String> = [solid.step as f64, solid.time, wall]
+        .into_iter()
+        .chain(d)
+        .map(|x| format!("{x:e}"))
+        .chain([
+            intact.to_string(),
+            solid.contact_pairs().to_string(),
+            impact.fragments().1.len().to_string(),
+            format!("{:e}", impact.damage()),
+        ])
+        .collect();
+    cells.join(",")
+}
+
+type Timers3 = shatter_3d::solid::StageTimers;
 
 fn scheme(name: &str) -> Result<Scheme, Failure> {
     match name {
@@ -103,13 +149,27 @@ fn impact(args: &BenchArgs) -> Result<(), Failure> {
     cfg.impact.velocity = args.velocity;
     cfg.run.integrator = scheme(&args.integrator)?;
     // Benchmarks time the engine alone; the run is long enough to break beams.
-    cfg.run.max_time = f64::INFINITY;
+    // With --until-stop it is the real run, to its stop rule or run.max_time.
+    let warmup = if args.until_stop { 0 } else { warmup };
+    if !args.until_stop {
+        cfg.run.max_time = f64::INFINITY;
+    }
     let template = build_impact(&cfg);
     let n = template.solid.len();
     let beams = template.solid.beams.len();
     println!(
-        "bench impact: R = {} m, {} particles, {} beams (coordination {:.2}), dt = {} s, {}, {} warm-up + {} timed steps",
-        args.radius, n, beams, template.coordination, cfg.run.dt, args.integrator, warmup, steps
+        "bench impact: R = {} m, {} particles, {} beams (coordination {:.2}), dt = {} s, {}, {}",
+        args.radius,
+        n,
+        beams,
+        template.coordination,
+        cfg.run.dt,
+        args.integrator,
+        if args.until_stop {
+            "the whole run".to_string()
+        } else {
+            format!("{warmup} warm-up + {steps} timed steps")
+        }
     );
     if let Some(path) = &args.export_lammps {
         let p = &template.solid.particles;
@@ -135,16 +195,50 @@ fn impact(args: &BenchArgs) -> Result<(), Failure> {
     let mut baseline = None;
     for &threads in &args.threads {
         let pool = thread_pool(Some(threads))?;
-        let (seconds, broken) = pool.install(|| {
+        let (seconds, broken, timed) = pool.install(|| {
             let mut impact = build_impact(&cfg);
             for _ in 0..warmup {
                 impact.step().map_err(|e| Failure::run(e.to_string()))?;
             }
+            let mut table = args
+                .stages
+                .as_ref()
+                .map(|_| vec![STAGES_HEADER.to_string()]);
+            let mut before = impact.solid.timers;
             let start = Instant::now();
-            for _ in 0..steps {
+            let mut timed = 0;
+            while if args.until_stop {
+                impact.stop_reason().is_none()
+            } else {
+                timed < steps
+            } {
                 impact.step().map_err(|e| Failure::run(e.to_string()))?;
+                timed += 1;
+                if let Some(rows) = table.as_mut()
+                    && impact.solid.step.is_multiple_of(args.stages_every)
+                {
+                    rows.push(stages_row(&impact, &before, start.elapsed().as_secs_f64()));
+                    before = impact.solid.timers;
+                }
             }
             let seconds = start.elapsed().as_secs_f64();
+            if let (Some(rows), Some(path)) = (table.as_mut(), &args.stages) {
+                rows.push(stages_row(&impact, &before, seconds));
+                let path = path.with_extension(format!("t{threads}.csv"));
+                shatter_io::rundir::write_atomic(&path, (rows.join("\n") + "\n").as_bytes())?;
+                println!(
+                    "  stages per {} steps: {}",
+                    args.stages_every,
+                    path.display()
+                );
+            }
+            if args.until_stop {
+                println!(
+                    "  the whole run: {timed} steps to t = {:.4e} s ({}), {seconds:.1} s",
+                    impact.solid.time,
+                    impact.stop_reason().map_or("?", |r| r.as_str())
+                );
+            }
             println!(
                 "  stage seconds (warm-up included): {:?}",
                 impact.solid.timers
@@ -156,8 +250,9 @@ fn impact(args: &BenchArgs) -> Result<(), Failure> {
                     impact.solid.beams.len()
                 );
             }
-            Ok::<_, Failure>((seconds, impact.solid.beams.broken()))
+            Ok::<_, Failure>((seconds, impact.solid.beams.broken(), timed))
         })?;
+        let steps = timed;
         let per_step = seconds / steps as f64;
         let ns_particle = per_step * 1e9 / n as f64;
         let ns_beam = per_step * 1e9 / beams as f64;
