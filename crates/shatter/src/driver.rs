@@ -281,10 +281,30 @@ struct Saved<E> {
     engine: E,
 }
 
-/// The part of a checkpoint that says which experiment it belongs to.
+/// The part of a checkpoint that says which experiment and build it belongs to.
 #[derive(Deserialize)]
 struct SavedHead {
     experiment: String,
+    shatter_version: String,
+    shatter_commit: String,
+}
+
+impl SavedHead {
+    /// Whether this build wrote it: only that build can resume it.
+    fn is_this_build(&self) -> bool {
+        self.shatter_version == env!("CARGO_PKG_VERSION")
+            && self.shatter_commit == env!("SHATTER_COMMIT")
+    }
+}
+
+/// Whether the run directory `run` holds a valid checkpoint that this build
+/// can resume (its config, a checksum that holds, and this version and
+/// commit). A sweep resumes such a point and starts any other over.
+pub fn resumable_here(run: &Path) -> bool {
+    run.join("config.toml").is_file()
+        && checkpoint::load(run).is_ok_and(|(_, payload)| {
+            checkpoint::decode_head::<SavedHead>(&payload).is_ok_and(|h| h.is_this_build())
+        })
 }
 
 /// Which signal asked the run to stop (0: none).
@@ -816,4 +836,41 @@ fn civil_from_days(z: i64) -> (i64, u32, u32) {
     let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
     let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
     (yoe + era * 400 + i64::from(m <= 2), m, d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run directory with `config.toml` and a checkpoint whose head names
+    /// the build `(version, commit)`.
+    fn run_with_checkpoint(name: &str, version: &str, commit: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("shatter-driver-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("config.toml"), "seed = 1\n").unwrap();
+        let head = ("bend".to_string(), version.to_string(), commit.to_string());
+        checkpoint::save(&dir, &checkpoint::encode(&head)).unwrap();
+        dir
+    }
+
+    /// Only this build's checkpoints are resumable by a sweep: the state of
+    /// another build has that build's layout, so its point starts over.
+    #[test]
+    fn a_checkpoint_of_another_build_is_not_resumable_here() {
+        let ours = run_with_checkpoint("ours", env!("CARGO_PKG_VERSION"), env!("SHATTER_COMMIT"));
+        assert!(resumable_here(&ours));
+        let theirs = run_with_checkpoint("theirs", env!("CARGO_PKG_VERSION"), "0123456789ab");
+        assert!(
+            checkpoint::load(&theirs).is_ok(),
+            "the checkpoint itself is valid"
+        );
+        assert!(!resumable_here(&theirs));
+        let older = run_with_checkpoint("older", "0.0.1", env!("SHATTER_COMMIT"));
+        assert!(!resumable_here(&older));
+        for dir in [ours, theirs, older] {
+            std::fs::remove_dir_all(dir).unwrap();
+        }
+    }
 }

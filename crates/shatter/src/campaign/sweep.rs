@@ -339,10 +339,12 @@ fn prepare_points(layout: &Layout, points: &[Point]) -> Result<VecDeque<usize>, 
     Ok(todo)
 }
 
-/// Whether `partial` is an interrupted point with a valid checkpoint, which
-/// `shatter resume` continues (docs/architecture.md, "Checkpoints").
+/// Whether `partial` is an interrupted point with a valid checkpoint of this
+/// build, which `shatter resume` continues (docs/architecture.md,
+/// "Checkpoints"). A checkpoint of another build cannot be resumed (its
+/// state's layout is that build's): the point starts over.
 fn resumable(partial: &Path) -> bool {
-    partial.join("config.toml").is_file() && checkpoint::load(partial).is_ok()
+    crate::driver::resumable_here(partial)
 }
 
 /// Removes what interrupted runs left behind (but for points that can be
@@ -356,6 +358,12 @@ fn prepare(layout: &Layout, points: &[Point]) -> Result<VecDeque<usize>, Failure
         let name = name.to_string_lossy();
         // An interrupted point that left a valid checkpoint is resumed.
         if name.ends_with(".partial") && !resumable(&entry.path()) {
+            if checkpoint::load(&entry.path()).is_ok() {
+                eprintln!(
+                    "warning: {} holds a checkpoint of another shatter build; running the point again from the start",
+                    entry.path().display()
+                );
+            }
             fs::remove_dir_all(entry.path())?;
         } else if let Some(run) = name.strip_suffix(".log")
             && run.ends_with(".partial")
