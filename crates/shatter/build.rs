@@ -26,6 +26,10 @@ fn main() {
         for file in ["HEAD", "index"] {
             println!("cargo:rerun-if-changed={top}/.git/{file}");
         }
+        // An edit of any crate makes the tree dirty (cargo scans a directory
+        // for changes): without this, a build after an edit kept the clean
+        // commit of the build before it.
+        println!("cargo:rerun-if-changed={top}/crates");
         if let Some(head) = git(&["symbolic-ref", "-q", "HEAD"]) {
             println!("cargo:rerun-if-changed={top}/.git/{head}");
         }
