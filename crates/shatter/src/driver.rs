@@ -289,12 +289,10 @@ struct SavedHead {
     shatter_commit: String,
 }
 
-impl SavedHead {
-    /// Whether this build wrote it: only that build can resume it.
-    fn is_this_build(&self) -> bool {
-        self.shatter_version == env!("CARGO_PKG_VERSION")
-            && self.shatter_commit == env!("SHATTER_COMMIT")
-    }
+/// Whether the build `(version, commit)` is this one: only the build that
+/// wrote a checkpoint can resume it (the state's layout is the build's).
+fn is_this_build(version: &str, commit: &str) -> bool {
+    version == env!("CARGO_PKG_VERSION") && commit == env!("SHATTER_COMMIT")
 }
 
 /// Whether the run directory `run` holds a valid checkpoint that this build
@@ -303,7 +301,8 @@ impl SavedHead {
 pub fn resumable_here(run: &Path) -> bool {
     run.join("config.toml").is_file()
         && checkpoint::load(run).is_ok_and(|(_, payload)| {
-            checkpoint::decode_head::<SavedHead>(&payload).is_ok_and(|h| h.is_this_build())
+            checkpoint::decode_head::<SavedHead>(&payload)
+                .is_ok_and(|h| is_this_build(&h.shatter_version, &h.shatter_commit))
         })
 }
 
@@ -676,9 +675,7 @@ fn resume_as<E: Experiment>(args: &ResumeArgs, path: &Path, payload: &[u8]) -> R
             path.display()
         )));
     }
-    if saved.shatter_version != env!("CARGO_PKG_VERSION")
-        || saved.shatter_commit != env!("SHATTER_COMMIT")
-    {
+    if !is_this_build(&saved.shatter_version, &saved.shatter_commit) {
         return Err(Failure::input(format!(
             "{} was written by shatter {} (commit {}); resume it with that build (this is {}, commit {}): the state's layout is the build's",
             path.display(),

@@ -98,6 +98,24 @@ impl Table {
 }
 
 /// The finished point directories (those with a summary.json), by name.
+/// A quiet one-job sweep of `campaign` into `out`, started in the background.
+fn spawn_sweep(cwd: &Path, campaign: &Path, out: &Path) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_shatter"))
+        .current_dir(cwd)
+        .args(["sweep", &campaign.display().to_string()])
+        .args([
+            "--out",
+            &out.display().to_string(),
+            "--jobs",
+            "1",
+            "--quiet",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start a sweep")
+}
+
 fn finished_points(campaign_dir: &Path) -> Vec<String> {
     let Ok(entries) = std::fs::read_dir(campaign_dir.join("points")) else {
         return Vec::new();
@@ -255,20 +273,7 @@ fn a_killed_sweep_resumes_without_redoing_finished_points() {
     let expected = collect(&scratch.0, &reference);
 
     let out = scratch.path("killed");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_shatter"))
-        .current_dir(&scratch.0)
-        .args(["sweep", &smoke_campaign().display().to_string()])
-        .args([
-            "--out",
-            &out.display().to_string(),
-            "--jobs",
-            "1",
-            "--quiet",
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start a sweep");
+    let mut child = spawn_sweep(&scratch.0, &smoke_campaign(), &out);
     let deadline = Instant::now() + Duration::from_secs(60);
     while finished_points(&out).is_empty() {
         assert!(
@@ -810,20 +815,7 @@ fn a_terminated_sweep_resumes_its_point_from_the_checkpoint() {
     assert_success(&shatter(&scratch.0, &args), "shatter bend");
 
     let root = scratch.path("campaign");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_shatter"))
-        .current_dir(&scratch.0)
-        .args(["sweep", &campaign.display().to_string()])
-        .args([
-            "--out",
-            &root.display().to_string(),
-            "--jobs",
-            "1",
-            "--quiet",
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start a sweep");
+    let mut child = spawn_sweep(&scratch.0, &campaign, &root);
     // wait until the point's time loop has written a few rows
     let partial = || {
         std::fs::read_dir(root.join("points")).ok().and_then(|d| {
