@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 /// M_i = −(EI/l₀)(k₁ θ_i + k₂ θ_j), M_j = −(EI/l₀)(k₂ θ_i + k₁ θ_j) and shear
 /// F_j = (EI/(l₀ l)) k₃ (θ_i + θ_j) × n. Balance needs k₃ = k₁ + k₂.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[repr(C)]
 pub struct BendingCoefficients {
     pub k1: f64,
     pub k2: f64,
@@ -45,7 +46,9 @@ impl BendingCoefficients {
 }
 
 /// Stiffness constants of one beam, derived once from its section and rest length.
+/// `repr(C)`: [`BeamStiffness::as_array`] reads it as six numbers.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[repr(C)]
 pub struct BeamStiffness {
     /// Axial force per unit strain E_b A (N).
     pub axial: f64,
@@ -57,6 +60,16 @@ pub struct BeamStiffness {
 }
 
 impl BeamStiffness {
+    /// The six numbers in memory order: axial, bending, torsion, k₁, k₂, k₃
+    /// (the SIMD load of `crate::lanes`).
+    #[inline(always)]
+    pub fn as_array(&self) -> &[f64; 6] {
+        const _: () = assert!(size_of::<BeamStiffness>() == 6 * 8);
+        // SAFETY: repr(C) of f64 fields and a repr(C) struct of three f64,
+        // 48 bytes (checked above), so no padding: six f64 in this order.
+        unsafe { &*(self as *const BeamStiffness).cast::<[f64; 6]>() }
+    }
+
     /// Circular section of diameter d: A = πd²/4, I = πd⁴/64, J = πd⁴/32
     /// (docs/model.md §3.3).
     pub fn circular(
@@ -146,7 +159,9 @@ impl BeamMaterial {
 }
 
 /// The rest state of a beam, in the body frames of its particles.
+/// `repr(C)`: [`BeamRest::as_array`] reads it as 13 numbers.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[repr(C)]
 pub struct BeamRest {
     /// Rest length l₀ (m).
     pub length: f64,
@@ -161,6 +176,16 @@ pub struct BeamRest {
 }
 
 impl BeamRest {
+    /// The 13 numbers in memory order: l₀, a_i^b, a_j^b, p_i^b, p_j^b (the
+    /// SIMD load of `crate::lanes`).
+    #[inline(always)]
+    pub fn as_array(&self) -> &[f64; 13] {
+        const _: () = assert!(size_of::<BeamRest>() == 13 * 8);
+        // SAFETY: repr(C) of an f64 and four DVec3 (repr(C), three f64),
+        // 104 bytes (checked above), so no padding: 13 f64 in this order.
+        unsafe { &*(self as *const BeamRest).cast::<[f64; 13]>() }
+    }
+
     /// The rest state of a beam created now, so that the current state is
     /// stress-free (docs/model.md §3.3: rest state = construction state).
     pub fn from_current(x_i: DVec3, x_j: DVec3, q_i: DQuat, q_j: DQuat) -> BeamRest {

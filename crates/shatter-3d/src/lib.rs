@@ -9,5 +9,6 @@ pub mod config;
 pub mod contact;
 pub mod fragments;
 pub mod impact;
+pub mod lanes;
 pub mod packing;
 pub mod solid;

@@ -20,6 +20,7 @@ use shatter_core::rng::Xoshiro256PlusPlus;
 
 use crate::beam::{BeamLoads, BeamMaterial, BeamRest, BeamStiffness, beam_loads_rotated};
 use crate::contact::{ContactLaw, ContactLoads, SphereState, sphere_plate, sphere_sphere};
+use crate::lanes::{M3, Real, RestLanes, StiffnessLanes, V3, beam_loads_lanes};
 
 /// Parallel loops over fewer elements than this run on one thread: below it the
 /// scheduling costs more than the work.
@@ -28,6 +29,52 @@ const MIN_PAR_LEN: usize = 2048;
 const SUM_CHUNK: usize = 4096;
 /// Marks a neighbour pair that no beam joins.
 const NO_BEAM: u32 = u32::MAX;
+/// Beams per parallel task of the SIMD load loop (a multiple of every lane count).
+const BEAM_CHUNK: usize = 512;
+
+/// Which implementation of the beam law the load loop runs. All give the same
+/// bits (`crate::lanes`); they differ in speed only. [`BeamKernel::detect`]
+/// picks the widest the CPU has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BeamKernel {
+    /// One beam at a time.
+    Scalar,
+    /// Four beams at a time in AVX registers (x86-64 with AVX2).
+    Avx2,
+}
+
+impl BeamKernel {
+    /// Every kernel, narrowest first.
+    pub const ALL: [BeamKernel; 2] = [BeamKernel::Scalar, BeamKernel::Avx2];
+
+    /// The widest kernel this CPU runs.
+    pub fn detect() -> BeamKernel {
+        *BeamKernel::ALL
+            .iter()
+            .rev()
+            .find(|k| k.available())
+            .unwrap_or(&BeamKernel::Scalar)
+    }
+
+    /// Whether this CPU runs the kernel.
+    pub fn available(self) -> bool {
+        match self {
+            BeamKernel::Scalar => true,
+            #[cfg(target_arch = "x86_64")]
+            BeamKernel::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// Its name in benchmarks: "scalar", "avx2".
+    pub fn name(self) -> &'static str {
+        match self {
+            BeamKernel::Scalar => "scalar",
+            BeamKernel::Avx2 => "avx2",
+        }
+    }
+}
 
 /// The particles: state as structure of arrays.
 #[derive(Serialize, Deserialize)]
@@ -54,21 +101,46 @@ pub struct Particles {
     plate_dissipation: Vec<f64>,
 }
 
-/// Per-beam output of the load loop.
+/// Per-beam output of the load loop. `repr(C)`: the SIMD kernels store it as
+/// nine numbers ([`BeamOut::as_array_mut`]).
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[repr(C)]
 struct BeamOut {
     force_j: DVec3,
     moment_i: DVec3,
     moment_j: DVec3,
 }
 
+impl BeamOut {
+    /// force_j, moment_i, moment_j as nine numbers.
+    #[inline(always)]
+    fn as_array_mut(&mut self) -> &mut [f64; 9] {
+        const _: () = assert!(size_of::<BeamOut>() == 9 * 8);
+        // SAFETY: repr(C) of three DVec3 (repr(C), three f64), 72 bytes
+        // (checked above): nine f64 in this order.
+        unsafe { &mut *(self as *mut BeamOut).cast::<[f64; 9]>() }
+    }
+}
+
 /// Per-beam deformation recorded by the load loop (for output and events).
+/// `repr(C)`: the SIMD kernels store it as four numbers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[repr(C)]
 pub struct BeamState {
     pub strain: f64,
     pub theta_i: f64,
     pub theta_j: f64,
     pub energy: f64,
+}
+
+impl BeamState {
+    /// strain, theta_i, theta_j, energy as four numbers.
+    #[inline(always)]
+    fn as_array_mut(&mut self) -> &mut [f64; 4] {
+        const _: () = assert!(size_of::<BeamState>() == 4 * 8);
+        // SAFETY: repr(C) of four f64, 32 bytes (checked above).
+        unsafe { &mut *(self as *mut BeamState).cast::<[f64; 4]>() }
+    }
 }
 
 /// The beams: topology as index pairs, rest state in the particles' body frames.
@@ -245,6 +317,10 @@ pub struct Solid {
     healer: Option<Healer>,
     /// Beams the solid was built with (before any healing).
     initial_beams: usize,
+    /// The implementation of the beam law (same bits whichever runs).
+    // skip: a property of the machine that runs the step, not of the state.
+    #[serde(skip, default = "BeamKernel::detect")]
+    kernel: BeamKernel,
 }
 
 /// Wall time per stage of [`Solid::step`] (s), for `summary.json` and benchmarks.
@@ -337,6 +413,179 @@ fn build_adjacency(
     start[0] = 0;
 }
 
+/// What the beam law reads, for the load loop's kernels.
+struct BeamInputs<'a> {
+    rule: BreakRule,
+    x: &'a [DVec3],
+    r: &'a [DMat3],
+    ends: &'a [[u32; 2]],
+    rest: &'a [BeamRest],
+    stiffness: &'a [BeamStiffness],
+    intact: &'a [bool],
+    strain_threshold: &'a [f64],
+    theta_threshold: &'a [f64],
+}
+
+impl BeamInputs<'_> {
+    /// Beam `k` by the scalar law.
+    #[inline(always)]
+    fn scalar(&self, k: usize, out: &mut BeamOut, state: &mut BeamState, broke: &mut bool) {
+        let [i, j] = self.ends[k];
+        let (i, j) = (i as usize, j as usize);
+        let loads: BeamLoads = beam_loads_rotated(
+            &self.rest[k],
+            &self.stiffness[k],
+            self.x[i],
+            self.x[j],
+            &self.r[i],
+            &self.r[j],
+        );
+        let s = BeamState {
+            strain: loads.strain,
+            theta_i: loads.theta_i.length(),
+            theta_j: loads.theta_j.length(),
+            energy: loads.energy,
+        };
+        self.record(
+            k,
+            s,
+            [loads.force_j, loads.moment_i, loads.moment_j],
+            out,
+            state,
+            broke,
+        );
+    }
+
+    /// Stores beam `k`'s deformation `s` and loads `[force_j, moment_i,
+    /// moment_j]`, and whether it breaks now (then its loads are zero).
+    #[inline(always)]
+    fn record(
+        &self,
+        k: usize,
+        s: BeamState,
+        loads: [DVec3; 3],
+        out: &mut BeamOut,
+        state: &mut BeamState,
+        broke: &mut bool,
+    ) {
+        *state = s;
+        *broke = self.breaks_now(k, &s);
+        *out = if *broke {
+            BeamOut::default()
+        } else {
+            let [force_j, moment_i, moment_j] = loads;
+            BeamOut {
+                force_j,
+                moment_i,
+                moment_j,
+            }
+        };
+    }
+
+    /// Whether beam `k` in the deformation `s` breaks now.
+    #[inline(always)]
+    fn breaks_now(&self, k: usize, s: &BeamState) -> bool {
+        breaking_index(
+            self.rule,
+            s.strain,
+            s.theta_i.max(s.theta_j),
+            self.strain_threshold[k],
+            self.theta_threshold[k],
+        ) >= 1.0
+    }
+}
+
+/// The beams `k0 .. k0 + out.len()`, `T::LANES` at a time (the tail one by
+/// one): the same bits as [`BeamInputs::scalar`] for each (`crate::lanes`).
+#[inline(always)]
+fn beam_chunk<T: Real>(
+    inputs: &BeamInputs,
+    k0: usize,
+    out: &mut [BeamOut],
+    state: &mut [BeamState],
+    broke: &mut [bool],
+) {
+    let lanes = T::LANES;
+    let len = out.len();
+    let full = len - len % lanes;
+    let (x, r) = (inputs.x, inputs.r);
+    for b in (0..full).step_by(lanes) {
+        let k = k0 + b;
+        let intact = &inputs.intact[k..k + lanes];
+        // Broken beams: see the scalar kernel.
+        let write = intact
+            .iter()
+            .enumerate()
+            .fold(0, |m, (l, &on)| m | (u32::from(on) << l));
+        if write == 0 {
+            continue;
+        }
+        let ends = &inputs.ends[k..k + lanes];
+        let rest = &inputs.rest[k..k + lanes];
+        let stiffness = &inputs.stiffness[k..k + lanes];
+        let (loads, ok) = beam_loads_lanes(
+            &RestLanes::<T>::load(|l| &rest[l]),
+            &StiffnessLanes::<T>::load(|l| &stiffness[l]),
+            V3::load(|l| &x[ends[l][0] as usize]),
+            V3::load(|l| &x[ends[l][1] as usize]),
+            &M3::load(|l| &r[ends[l][0] as usize]),
+            &M3::load(|l| &r[ends[l][1] as usize]),
+        );
+        let (f, mi, mj) = (loads.force_j, loads.moment_i, loads.moment_j);
+        let (o, s, br) = (
+            &mut out[b..b + lanes],
+            &mut state[b..b + lanes],
+            &mut broke[b..b + lanes],
+        );
+        T::store_rows(
+            &[f.x, f.y, f.z, mi.x, mi.y, mi.z, mj.x, mj.y, mj.z],
+            write,
+            o,
+            BeamOut::as_array_mut,
+        );
+        T::store_rows(
+            &[loads.strain, loads.theta_i, loads.theta_j, loads.energy],
+            write,
+            s,
+            BeamState::as_array_mut,
+        );
+        for l in 0..lanes {
+            if write & (1 << l) == 0 {
+                continue;
+            }
+            if ok & (1 << l) == 0 {
+                inputs.scalar(k + l, &mut o[l], &mut s[l], &mut br[l]);
+            } else {
+                br[l] = inputs.breaks_now(k + l, &s[l]);
+                if br[l] {
+                    o[l] = BeamOut::default();
+                }
+            }
+        }
+    }
+    for b in full..len {
+        if inputs.intact[k0 + b] {
+            inputs.scalar(k0 + b, &mut out[b], &mut state[b], &mut broke[b]);
+        }
+    }
+}
+
+/// [`beam_chunk`] in AVX registers.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn beam_chunk_avx2(
+    inputs: &BeamInputs,
+    k0: usize,
+    out: &mut [BeamOut],
+    state: &mut [BeamState],
+    broke: &mut [bool],
+) {
+    beam_chunk::<crate::lanes::F64x4>(inputs, k0, out, state, broke)
+}
+
 impl Solid {
     /// A solid made of `initial` particles joined by `beams`, whose rest state is
     /// taken from the current configuration, so the solid starts stress-free.
@@ -417,6 +666,7 @@ impl Solid {
             timers: StageTimers::default(),
             prescribed: Vec::new(),
             reaction: Vec::new(),
+            kernel: BeamKernel::detect(),
         };
         for b in beams {
             solid.push_beam(b);
@@ -764,50 +1014,70 @@ impl Solid {
         }
     }
 
+    /// The implementation of the beam law the step runs.
+    pub fn beam_kernel(&self) -> BeamKernel {
+        self.kernel
+    }
+
+    /// Makes the step run `kernel` (benchmarks and tests; the results are the
+    /// same bits). Returns false, and keeps the current one, where this CPU
+    /// does not run it.
+    pub fn set_beam_kernel(&mut self, kernel: BeamKernel) -> bool {
+        if kernel.available() {
+            self.kernel = kernel;
+        }
+        self.kernel == kernel
+    }
+
+    /// The loads of every intact beam and whether it breaks now.
     fn beam_loads(&mut self) {
-        let rule = self.params.rule;
-        let x = &self.particles.translation.x;
-        let r = &self.particles.rotation_predicted;
         let b = &mut self.beams;
-        b.out
-            .par_iter_mut()
-            .zip(b.state.par_iter_mut())
-            .zip(b.broke.par_iter_mut())
-            .enumerate()
-            .with_min_len(MIN_PAR_LEN)
-            .for_each(|(k, ((out, state), broke))| {
-                // A broken beam's output was zeroed when it broke, and its flag
-                // cleared by `collect_breaks`: nothing to touch.
-                if !b.intact[k] {
+        let inputs = BeamInputs {
+            rule: self.params.rule,
+            x: &self.particles.translation.x,
+            r: &self.particles.rotation_predicted,
+            ends: &b.ends,
+            rest: &b.rest,
+            stiffness: &b.stiffness,
+            intact: &b.intact,
+            strain_threshold: &b.strain_threshold,
+            theta_threshold: &b.theta_threshold,
+        };
+        let chunk: fn(&BeamInputs, usize, &mut [BeamOut], &mut [BeamState], &mut [bool]) =
+            match self.kernel {
+                BeamKernel::Scalar => {
+                    b.out
+                        .par_iter_mut()
+                        .zip(b.state.par_iter_mut())
+                        .zip(b.broke.par_iter_mut())
+                        .enumerate()
+                        .with_min_len(MIN_PAR_LEN)
+                        .for_each(|(k, ((out, state), broke))| {
+                            // A broken beam's output was zeroed when it broke, and
+                            // its flag cleared by `collect_breaks`: nothing to touch.
+                            if inputs.intact[k] {
+                                inputs.scalar(k, out, state, broke);
+                            }
+                        });
                     return;
                 }
-                let [i, j] = b.ends[k];
-                let (i, j) = (i as usize, j as usize);
-                let loads: BeamLoads =
-                    beam_loads_rotated(&b.rest[k], &b.stiffness[k], x[i], x[j], &r[i], &r[j]);
-                *state = BeamState {
-                    strain: loads.strain,
-                    theta_i: loads.theta_i.length(),
-                    theta_j: loads.theta_j.length(),
-                    energy: loads.energy,
-                };
-                let theta = state.theta_i.max(state.theta_j);
-                *broke = breaking_index(
-                    rule,
-                    loads.strain,
-                    theta,
-                    b.strain_threshold[k],
-                    b.theta_threshold[k],
-                ) >= 1.0;
-                if *broke {
-                    *out = BeamOut::default();
-                } else {
-                    *out = BeamOut {
-                        force_j: loads.force_j,
-                        moment_i: loads.moment_i,
-                        moment_j: loads.moment_j,
-                    };
-                }
+                #[cfg(target_arch = "x86_64")]
+                BeamKernel::Avx2 => |inputs, k0, out, state, broke| {
+                    // SAFETY: the kernel is only selected where the CPU has AVX2
+                    // (`BeamKernel::available`).
+                    unsafe { beam_chunk_avx2(inputs, k0, out, state, broke) }
+                },
+                #[cfg(not(target_arch = "x86_64"))]
+                _ => unreachable!("only the scalar kernel is available off x86-64"),
+            };
+        b.out
+            .par_chunks_mut(BEAM_CHUNK)
+            .zip(b.state.par_chunks_mut(BEAM_CHUNK))
+            .zip(b.broke.par_chunks_mut(BEAM_CHUNK))
+            .enumerate()
+            .with_min_len(MIN_PAR_LEN.div_ceil(BEAM_CHUNK))
+            .for_each(|(c, ((out, state), broke))| {
+                chunk(&inputs, c * BEAM_CHUNK, out, state, broke)
             });
     }
 

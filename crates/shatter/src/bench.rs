@@ -15,6 +15,7 @@ use shatter_2d::bending::{Bend, LOADING_PLATE};
 use shatter_2d::config::BendConfig;
 use shatter_2d::solid::StageTimers;
 use shatter_3d::config::ImpactConfig;
+use shatter_3d::solid::BeamKernel;
 use shatter_core::integrator::Scheme;
 use shatter_io::config::load;
 
@@ -79,6 +80,17 @@ pub struct BenchArgs {
     /// (one file per thread count: `NAME.t<threads>.csv`).
     #[arg(long)]
     pub stages: Option<PathBuf>,
+    /// Impact: implementations of the beam law to time, comma-separated:
+    /// scalar, avx2, or auto (the widest this CPU runs). They give the
+    /// same bits. Several are timed in one run, switching every
+    /// `--alternate-every` steps; the first is the baseline of the "vs the
+    /// first kernel" column.
+    #[arg(long, value_delimiter = ',', default_value = "auto")]
+    pub kernels: Vec<String>,
+    /// Impact, with several `--kernels`: steps between switches of kernel in
+    /// the one timed run.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..))]
+    pub alternate_every: u64,
     /// Steps per row of `--stages`.
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
     pub stages_every: u64,
@@ -117,6 +129,34 @@ fn stages_row(impact: &shatter_3d::impact::Impact, before: &Timers3, wall: f64) 
 }
 
 type Timers3 = shatter_3d::solid::StageTimers;
+
+/// The kernels named by `--kernels`, each checked against this CPU.
+fn kernels(names: &[String]) -> Result<Vec<BeamKernel>, Failure> {
+    names
+        .iter()
+        .map(|name| {
+            let kernel = match name.as_str() {
+                "auto" => BeamKernel::detect(),
+                other => *BeamKernel::ALL
+                    .iter()
+                    .find(|k| k.name() == other)
+                    .ok_or_else(|| {
+                        Failure::input(format!(
+                            "--kernels {other} is not allowed: expected scalar, avx2 or auto"
+                        ))
+                    })?,
+            };
+            if kernel.available() {
+                Ok(kernel)
+            } else {
+                Err(Failure::input(format!(
+                    "--kernels {name}: this CPU does not run it (it runs {})",
+                    BeamKernel::detect().name()
+                )))
+            }
+        })
+        .collect()
+}
 
 fn scheme(name: &str) -> Result<Scheme, Failure> {
     match name {
@@ -193,9 +233,10 @@ fn impact(args: &BenchArgs) -> Result<(), Failure> {
     }
     drop(template);
     let mut baseline = None;
+    let kernels = kernels(&args.kernels)?;
     for &threads in &args.threads {
         let pool = thread_pool(Some(threads))?;
-        let (seconds, broken, timed) = pool.install(|| {
+        let (timings, broken) = pool.install(|| {
             let mut impact = build_impact(&cfg);
             for _ in 0..warmup {
                 impact.step().map_err(|e| Failure::run(e.to_string()))?;
@@ -206,13 +247,26 @@ fn impact(args: &BenchArgs) -> Result<(), Failure> {
                 .map(|_| vec![STAGES_HEADER.to_string()]);
             let mut before = impact.solid.timers;
             let start = Instant::now();
+            // Per kernel: wall seconds of its steps, seconds of their beam
+            // stage, steps. With several kernels the run switches between them
+            // every `--alternate-every` steps, so that each meets the same
+            // state of the run and of the machine.
+            let mut timings = vec![(0.0, 0.0, 0_u64); kernels.len()];
             let mut timed = 0;
             while if args.until_stop {
                 impact.stop_reason().is_none()
             } else {
                 timed < steps
             } {
+                let which = (timed / args.alternate_every) as usize % kernels.len();
+                impact.solid.set_beam_kernel(kernels[which]);
+                let beams_before = impact.solid.timers.beams;
+                let step_start = Instant::now();
                 impact.step().map_err(|e| Failure::run(e.to_string()))?;
+                let t = &mut timings[which];
+                t.0 += step_start.elapsed().as_secs_f64();
+                t.1 += impact.solid.timers.beams - beams_before;
+                t.2 += 1;
                 timed += 1;
                 if let Some(rows) = table.as_mut()
                     && impact.solid.step.is_multiple_of(args.stages_every)
@@ -250,24 +304,39 @@ fn impact(args: &BenchArgs) -> Result<(), Failure> {
                     impact.solid.beams.len()
                 );
             }
-            Ok::<_, Failure>((seconds, impact.solid.beams.broken(), timed))
+            Ok::<_, Failure>((timings, impact.solid.beams.broken()))
         })?;
-        let steps = timed;
-        let per_step = seconds / steps as f64;
-        let ns_particle = per_step * 1e9 / n as f64;
-        let ns_beam = per_step * 1e9 / beams as f64;
-        let base = *baseline.get_or_insert(per_step);
+        let bandwidth = pool.install(copy_bandwidth);
+        let ns_limit = BYTES_PER_BEAM_STEP / bandwidth * 1e9;
         println!(
-            "threads = {threads}: {:.3} ms/step, {:.2} ns per particle-step, {:.2} ns per beam-step, speed-up vs first = {:.2}x, broken beams = {broken}",
-            per_step * 1e3,
-            ns_particle,
-            ns_beam,
-            base / per_step
+            "  memory: STREAM-like copy {:.1} GB/s on {threads} thread(s); {BYTES_PER_BEAM_STEP} B per beam-step at that rate = {ns_limit:.2} ns",
+            bandwidth * 1e-9,
         );
-        println!(
-            "SHATTER_BENCH threads={threads} ns_per_beam_step={ns_beam:.4} ns_per_particle_step={ns_particle:.4} steps={} particles={n} beams={beams}",
-            steps
-        );
+        let mut first_kernel = None;
+        for (kernel, &(seconds, beam_seconds, steps)) in kernels.iter().zip(&timings) {
+            let steps = steps.max(1);
+            let per_step = seconds / steps as f64;
+            let ns_particle = per_step * 1e9 / n as f64;
+            let ns_beam = per_step * 1e9 / beams as f64;
+            let ns_beam_stage = beam_seconds / steps as f64 * 1e9 / beams as f64;
+            let base = *baseline.get_or_insert(per_step);
+            let kernel_base = *first_kernel.get_or_insert(per_step);
+            println!(
+                "kernel = {}, threads = {threads}: {:.3} ms/step, {:.2} ns per particle-step, {:.2} ns per beam-step (beam stage {:.2}), {:.2}x the memory limit, speed-up vs first = {:.2}x, vs the first kernel = {:.2}x, broken beams = {broken}",
+                kernel.name(),
+                per_step * 1e3,
+                ns_particle,
+                ns_beam,
+                ns_beam_stage,
+                ns_beam / ns_limit,
+                base / per_step,
+                kernel_base / per_step,
+            );
+            println!(
+                "SHATTER_BENCH kernel={} threads={threads} ns_per_beam_step={ns_beam:.4} ns_per_particle_step={ns_particle:.4} ns_per_beam_step_beam_stage={ns_beam_stage:.4} memory_limit_ns_per_beam_step={ns_limit:.4} steps={steps} particles={n} beams={beams}",
+                kernel.name(),
+            );
+        }
     }
     Ok(())
 }
@@ -312,6 +381,31 @@ fn prebend(bend: &mut Bend, cfg: &BendConfig, strain: f64) {
         *phi = kappa * dx;
     }
     bend.solid.plates[LOADING_PLATE].initial_position.y -= 0.5 * kappa * span2;
+}
+
+/// Bytes a beam-step must move at the least, as the issue of the second speed
+/// round estimated it: the beam's rest state, stiffness, ends and thresholds
+/// read, its loads and state written, and its share of the particle data read
+/// and of the loads read again by the gather (about 300 B).
+pub const BYTES_PER_BEAM_STEP: f64 = 300.0;
+
+/// A STREAM-like copy (`b[i] = a[i]` over 2 × 128 MiB, best of 5) on the
+/// current rayon pool: bytes read plus bytes written per second.
+fn copy_bandwidth() -> f64 {
+    use rayon::prelude::*;
+    let n = 16 << 20;
+    let a = vec![1.0_f64; n];
+    let mut b = vec![0.0_f64; n];
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let start = Instant::now();
+        b.par_chunks_mut(1 << 16)
+            .zip(a.par_chunks(1 << 16))
+            .for_each(|(b, a)| b.copy_from_slice(a));
+        best = best.min(start.elapsed().as_secs_f64());
+        std::hint::black_box(&b);
+    }
+    2.0 * (n * 8) as f64 / best
 }
 
 /// CPU time used by this process so far (s), from `/proc/self/stat` (Linux;
