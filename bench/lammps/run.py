@@ -181,17 +181,21 @@ def parse_log(path):
 
 
 def parse_shatter(path, threads):
-    """The SHATTER_BENCH line of shatter's output with the given thread count."""
+    """The last SHATTER_BENCH line of shatter's output with the given thread
+    count (with `--kernels A,B` shatter prints one per kernel: the last one's)."""
     try:
         text = open(path).read()
     except OSError as e:
         fail("cannot read shatter's output %s: %s" % (path, e))
+    found = None
     for line in text.splitlines():
         if not line.startswith("SHATTER_BENCH"):
             continue
         fields = dict(w.split("=", 1) for w in line.split()[1:] if "=" in w)
         if fields.get("threads") == str(threads):
-            return fields
+            found = fields
+    if found is not None:
+        return found
     fail("no 'SHATTER_BENCH threads=%d ...' line in %s" % (threads, path))
 
 

@@ -10,6 +10,7 @@ use shatter_3d::config::ImpactConfig;
 use shatter_3d::contact::{ContactLaw, SphereState, sphere_sphere};
 use shatter_3d::impact::{Impact, packing_params};
 use shatter_3d::packing::bimodal_sphere_packing;
+use shatter_3d::solid::BeamKernel;
 use std::hint::black_box;
 
 fn kernels(c: &mut Criterion) {
@@ -65,7 +66,13 @@ fn impact_step(c: &mut Criterion) {
     }
     let mut group = c.benchmark_group("impact R=3.5mm");
     group.sample_size(20);
-    group.bench_function("step", |b| b.iter(|| impact.step().expect("stable")));
+    // One step with each beam kernel this CPU runs (the same bits; `src/lanes.rs`).
+    for kernel in BeamKernel::ALL.into_iter().filter(|k| k.available()) {
+        impact.solid.set_beam_kernel(kernel);
+        group.bench_function(format!("step {}", kernel.name()), |b| {
+            b.iter(|| impact.step().expect("stable"))
+        });
+    }
     group.finish();
 }
 
