@@ -188,6 +188,7 @@ fn impact(args: &BenchArgs) -> Result<(), Failure> {
     cfg.sample.radius = args.radius;
     cfg.impact.velocity = args.velocity;
     cfg.run.integrator = scheme(&args.integrator)?;
+    let kernels = kernels(&args.kernels)?;
     // Benchmarks time the engine alone; the run is long enough to break beams.
     // With --until-stop it is the real run, to its stop rule or run.max_time.
     let warmup = if args.until_stop { 0 } else { warmup };
@@ -233,7 +234,6 @@ fn impact(args: &BenchArgs) -> Result<(), Failure> {
     }
     drop(template);
     let mut baseline = None;
-    let kernels = kernels(&args.kernels)?;
     for &threads in &args.threads {
         let pool = thread_pool(Some(threads))?;
         let (timings, broken) = pool.install(|| {

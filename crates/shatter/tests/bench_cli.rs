@@ -1,0 +1,60 @@
+//! `shatter bench impact --kernels`: several beam kernels timed in one run,
+//! one result line per kernel, and a kernel name that is not one is refused
+//! with exit 2 (BENCHMARKS.md).
+
+mod common;
+use common::{Scratch, shatter};
+
+#[test]
+fn bench_impact_times_each_kernel_in_one_run() {
+    let dir = Scratch::new("bench-kernels");
+    let out = shatter(
+        &dir.0,
+        &[
+            "bench",
+            "impact",
+            "--radius",
+            "2e-3",
+            "--threads",
+            "1",
+            "--steps",
+            "40",
+            "--warmup",
+            "5",
+            "--kernels",
+            "scalar,auto",
+            "--alternate-every",
+            "10",
+        ],
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("SHATTER_BENCH"))
+        .collect();
+    assert_eq!(lines.len(), 2, "{stdout}");
+    assert!(lines[0].contains("kernel=scalar"), "{}", lines[0]);
+    // Each kernel ran half of the 40 steps (switching every 10).
+    for line in &lines {
+        assert!(line.contains(" steps=20 "), "{line}");
+        assert!(line.contains("memory_limit_ns_per_beam_step="), "{line}");
+    }
+    assert!(stdout.contains("STREAM-like copy"), "{stdout}");
+}
+
+#[test]
+fn an_unknown_kernel_exits_2() {
+    let dir = Scratch::new("bench-bad-kernel");
+    let out = shatter(&dir.0, &["bench", "impact", "--kernels", "avx9"]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--kernels avx9") && stderr.contains("scalar, avx2 or auto"),
+        "{stderr}"
+    );
+}
