@@ -11,7 +11,7 @@
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use shatter_core::breaking::{BreakRule, Thresholds, breaking_index, dominant_mode};
+use shatter_core::breaking::{BreakRule, Thresholds, breaks, dominant_mode};
 use shatter_core::cell_list::NeighbourList;
 use shatter_core::events::BreakEvent;
 use shatter_core::integrator::{Dof, Scheme};
@@ -485,13 +485,13 @@ impl BeamInputs<'_> {
     /// Whether beam `k` in the deformation `s` breaks now.
     #[inline(always)]
     fn breaks_now(&self, k: usize, s: &BeamState) -> bool {
-        breaking_index(
+        breaks(
             self.rule,
             s.strain,
             s.theta_i.max(s.theta_j),
             self.strain_threshold[k],
             self.theta_threshold[k],
-        ) >= 1.0
+        )
     }
 }
 
