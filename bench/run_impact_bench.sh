@@ -3,11 +3,14 @@
 # sample, same number of steps, 2 cores each; prints the ratio of cost per
 # bond-step. See bench/lammps/README.md.
 #
-# Usage: bench/run_impact_bench.sh [--steps S] [--warmup W] [--ranks N] [--test-sample]
+# Usage: bench/run_impact_bench.sh [--steps S] [--warmup W] [--ranks N] [--rounds K] [--test-sample]
 #                                  [--data FILE] [--skip-build] [--no-breaking] [-- SHATTER_ARGS...]
 #   --steps S       timed steps (default 2000)
 #   --warmup W      untimed steps before them, from the moment of impact (default 200)
 #   --ranks N       MPI ranks of LAMMPS and threads of shatter compared (default 2)
+#   --rounds K      time shatter, then LAMMPS, K times in turn (default 1) and print
+#                   each round's ratio and their median: on a machine whose speed
+#                   drifts, each ratio compares runs made minutes apart
 #   --test-sample   don't run shatter: benchmark LAMMPS alone on a stand-in sample
 #                   made by bench/lammps/make_test_sample.py (no ratio)
 #   --data FILE     don't run shatter: benchmark LAMMPS alone on this data file
@@ -32,6 +35,7 @@ venv="$bench/.venv"
 steps=2000
 warmup=200
 ranks=2
+rounds=1
 mode=shatter
 data=""
 build=1
@@ -42,6 +46,7 @@ while [[ $# -gt 0 ]]; do
     --steps) [[ $# -ge 2 ]] || die "--steps needs a value"; steps="$2"; shift 2 ;;
     --warmup) [[ $# -ge 2 ]] || die "--warmup needs a value"; warmup="$2"; shift 2 ;;
     --ranks) [[ $# -ge 2 ]] || die "--ranks needs a value"; ranks="$2"; shift 2 ;;
+    --rounds) [[ $# -ge 2 ]] || die "--rounds needs a value"; rounds="$2"; shift 2 ;;
     --test-sample) mode=test; shift ;;
     --data) [[ $# -ge 2 ]] || die "--data needs a file"; mode=data; data="$2"; shift 2 ;;
     --skip-build) build=0; shift ;;
@@ -54,6 +59,7 @@ done
 [[ "$steps" =~ ^[1-9][0-9]*$ ]] || die "--steps must be a positive integer, got '$steps'"
 [[ "$warmup" =~ ^[0-9]+$ ]] || die "--warmup must be an integer >= 0, got '$warmup'"
 [[ "$ranks" =~ ^[1-9][0-9]*$ ]] || die "--ranks must be a positive integer, got '$ranks'"
+[[ "$rounds" =~ ^[1-9][0-9]*$ ]] || die "--rounds must be a positive integer, got '$rounds'"
 mkdir -p "$work"
 
 # --- LAMMPS in a virtualenv -------------------------------------------------
@@ -107,20 +113,32 @@ if ! "$shatter" bench impact --help >/dev/null 2>&1; then
 fi
 
 data="$work/sample.data"
-rm -f "$data"
-say "shatter bench impact --threads $ranks --steps $steps --warmup $warmup --export-lammps bench/.work/sample.data"
-"$shatter" bench impact --threads "$ranks" --steps "$steps" --warmup "$warmup" --export-lammps "$data" \
-  "${shatter_extra[@]+"${shatter_extra[@]}"}" | tee "$work/shatter.out" \
-  || die "shatter bench impact failed"
-[[ -s "$data" ]] || die "shatter wrote no data file at bench/.work/sample.data"
-line="$(grep -E "^SHATTER_BENCH .*threads=$ranks( |$)" "$work/shatter.out" | tail -1 || true)"
-[[ -n "$line" ]] || die "shatter printed no 'SHATTER_BENCH threads=$ranks ...' line (output: bench/.work/shatter.out)"
-shatter_steps="$(sed -n 's/.* steps=\([0-9]*\).*/\1/p' <<<"$line")"
-if [[ -n "$shatter_steps" && "$shatter_steps" != "$steps" ]]; then
-  say "shatter ran $shatter_steps steps; LAMMPS runs the same"
-  steps="$shatter_steps"
-fi
+ratios=()
+for round in $(seq 1 "$rounds"); do
+  [[ $rounds -eq 1 ]] || say "round $round of $rounds"
+  rm -f "$data"
+  say "shatter bench impact --threads $ranks --steps $steps --warmup $warmup --export-lammps bench/.work/sample.data"
+  "$shatter" bench impact --threads "$ranks" --steps "$steps" --warmup "$warmup" --export-lammps "$data" \
+    "${shatter_extra[@]+"${shatter_extra[@]}"}" | tee "$work/shatter.out" \
+    || die "shatter bench impact failed"
+  [[ -s "$data" ]] || die "shatter wrote no data file at bench/.work/sample.data"
+  line="$(grep -E "^SHATTER_BENCH .*threads=$ranks( |$)" "$work/shatter.out" | tail -1 || true)"
+  [[ -n "$line" ]] || die "shatter printed no 'SHATTER_BENCH threads=$ranks ...' line (output: bench/.work/shatter.out)"
+  shatter_steps="$(sed -n 's/.* steps=\([0-9]*\).*/\1/p' <<<"$line")"
+  if [[ -n "$shatter_steps" && "$shatter_steps" != "$steps" ]]; then
+    say "shatter ran $shatter_steps steps; LAMMPS runs the same"
+    steps="$shatter_steps"
+  fi
 
-# --- LAMMPS on the same sample ---------------------------------------------
-say "LAMMPS on $ranks MPI ranks, $warmup + $steps steps (log: bench/.work/lammps/log.lammps)"
-"${run_py[@]}" "$data" --steps "$steps" --workdir "$work/lammps" --shatter-output "$work/shatter.out"
+  # --- LAMMPS on the same sample -------------------------------------------
+  say "LAMMPS on $ranks MPI ranks, $warmup + $steps steps (log: bench/.work/lammps/log.lammps)"
+  "${run_py[@]}" "$data" --steps "$steps" --workdir "$work/lammps" --shatter-output "$work/shatter.out" \
+    | tee "$work/lammps.out" || die "the LAMMPS run failed (log: bench/.work/lammps/log.lammps)"
+  ratio="$(sed -n 's/^RATIO .* = \([0-9.e+-]*\) .*/\1/p' "$work/lammps.out" | tail -1)"
+  [[ -n "$ratio" ]] && ratios+=("$ratio")
+done
+if [[ $rounds -gt 1 ]]; then
+  [[ ${#ratios[@]} -eq $rounds ]] || die "only ${#ratios[@]} of $rounds rounds printed a ratio"
+  median="$(printf '%s\n' "${ratios[@]}" | sort -g | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }')"
+  echo "ROUNDS ratios = ${ratios[*]}; median = $median (shatter is ${median}x faster; $rounds rounds of shatter then LAMMPS)"
+fi

@@ -71,6 +71,11 @@ pub struct BenchArgs {
     /// from the bar at rest, with only the plates touching.
     #[arg(long, default_value_t = 1e-3)]
     pub prestrain: f64,
+    /// Bend: do not time the reference algorithm (every overlap clipped)
+    /// next to the engine: half the run time, and a profile of the engine
+    /// alone.
+    #[arg(long)]
+    pub no_reference: bool,
     /// Impact: run the whole run, to its stop rule or `run.max_time`, instead
     /// of a fixed number of steps (the warm-up is then 0): the cost of a real run.
     #[arg(long, conflicts_with_all = ["steps", "warmup"])]
@@ -474,11 +479,18 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             // reference algorithm), timed in alternating blocks so that both
             // meet the same state of the machine.
             let mut bend = build(&cfg)?;
-            let mut reference = build(&cfg)?;
-            reference.solid.reuse_crossing_edges = false;
+            let mut reference = if args.no_reference {
+                None
+            } else {
+                let mut reference = build(&cfg)?;
+                reference.solid.reuse_crossing_edges = false;
+                Some(reference)
+            };
             for _ in 0..warmup {
                 bend.step().map_err(|e| Failure::run(e.to_string()))?;
-                reference.step().map_err(|e| Failure::run(e.to_string()))?;
+                if let Some(reference) = &mut reference {
+                    reference.step().map_err(|e| Failure::run(e.to_string()))?;
+                }
             }
             let before = bend.solid.timers;
             let rebuilds = bend.solid.rebuilds();
@@ -493,11 +505,13 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             let mut k = 0;
             for block in 0..blocks {
                 let block_steps = steps * (block + 1) / blocks - steps * block / blocks;
-                let start = Instant::now();
-                for _ in 0..block_steps {
-                    reference.step().map_err(|e| Failure::run(e.to_string()))?;
+                if let Some(reference) = &mut reference {
+                    let start = Instant::now();
+                    for _ in 0..block_steps {
+                        reference.step().map_err(|e| Failure::run(e.to_string()))?;
+                    }
+                    reference_seconds += start.elapsed().as_secs_f64();
                 }
-                reference_seconds += start.elapsed().as_secs_f64();
                 let start = Instant::now();
                 for _ in 0..block_steps {
                     bend.step().map_err(|e| Failure::run(e.to_string()))?;
@@ -544,11 +558,13 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             base / per_step
         );
         let reference_per_step = reference_seconds / steps as f64;
-        println!(
-            "  reference (every overlap clipped, same run, alternating blocks): {:.3} ms/step; crossing edges {:.2}x faster",
-            reference_per_step * 1e3,
-            reference_per_step / per_step
-        );
+        if !args.no_reference {
+            println!(
+                "  reference (every overlap clipped, same run, alternating blocks): {:.3} ms/step; crossing edges {:.2}x faster",
+                reference_per_step * 1e3,
+                reference_per_step / per_step
+            );
+        }
         println!(
             "  contact pairs (candidates examined per step, mean of the window): {} polygon-polygon ({} overlapping), {} polygon-plate ({} overlapping)",
             pairs.0, overlaps.0, pairs.1, overlaps.1
@@ -575,10 +591,14 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             })
             .collect();
         println!("  per step: {}", stage_text.join(", "));
+        let reference_field = if args.no_reference {
+            String::new()
+        } else {
+            format!(" reference_ms_per_step={:.4}", reference_per_step * 1e3)
+        };
         println!(
-            "SHATTER_BENCH bench=bend threads={threads} ms_per_step={:.4} reference_ms_per_step={:.4} ns_per_polygon_step={:.4} ns_per_pair_step={:.4} ns_per_beam_step={:.4} steps={steps} polygons={n} beams={beams} pairs={} overlapping={}",
+            "SHATTER_BENCH bench=bend threads={threads} ms_per_step={:.4}{reference_field} ns_per_polygon_step={:.4} ns_per_pair_step={:.4} ns_per_beam_step={:.4} steps={steps} polygons={n} beams={beams} pairs={} overlapping={}",
             per_step * 1e3,
-            reference_per_step * 1e3,
             ns(n),
             ns(pairs.0 + pairs.1),
             ns(beams),

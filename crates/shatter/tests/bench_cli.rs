@@ -1,6 +1,7 @@
 //! `shatter bench impact --kernels`: several beam kernels timed in one run,
 //! one result line per kernel, and a kernel name that is not one is refused
-//! with exit 2 (BENCHMARKS.md).
+//! with exit 2; `bench bend --no-reference` times the engine alone
+//! (BENCHMARKS.md).
 
 mod common;
 use common::{Scratch, shatter};
@@ -57,4 +58,50 @@ fn an_unknown_kernel_exits_2() {
         stderr.contains("--kernels avx9") && stderr.contains("scalar, avx2 or auto"),
         "{stderr}"
     );
+}
+
+#[test]
+fn bench_bend_without_the_reference_times_the_engine_alone() {
+    let dir = Scratch::new("bench-bend-no-reference");
+    let args = |extra: &'static [&'static str]| {
+        let mut a = vec![
+            "bench",
+            "bend",
+            "--length-cells",
+            "20",
+            "--depth-cells",
+            "10",
+            "--threads",
+            "1",
+            "--steps",
+            "8",
+            "--warmup",
+            "2",
+        ];
+        a.extend_from_slice(extra);
+        a
+    };
+    for (extra, with_reference) in [(&[][..], true), (&["--no-reference"][..], false)] {
+        let out = shatter(&dir.0, &args(extra));
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{stdout}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let line = stdout
+            .lines()
+            .find(|l| l.starts_with("SHATTER_BENCH bench=bend"))
+            .unwrap_or_else(|| panic!("no result line: {stdout}"));
+        assert_eq!(
+            line.contains("reference_ms_per_step="),
+            with_reference,
+            "{line}"
+        );
+        assert_eq!(
+            stdout.contains("reference (every overlap clipped"),
+            with_reference,
+            "{stdout}"
+        );
+    }
 }
