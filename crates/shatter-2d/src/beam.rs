@@ -42,8 +42,10 @@ pub struct BeamMaterial2 {
     pub thickness: f64,
 }
 
-/// The stiffness constants of one beam (docs/model.md §2.3).
+/// The stiffness constants of one beam (docs/model.md §2.3). `repr(C)`: part
+/// of [`BeamRest2`]'s eight numbers.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[repr(C)]
 pub struct BeamStiffness2 {
     /// α = 1/a = E S / l₀, the axial stiffness (N/m).
     pub alpha: f64,
@@ -95,7 +97,9 @@ pub struct BeamEnd2 {
 }
 
 /// A beam's rest state and constants, taken from the state at its creation.
+/// `repr(C)`: the SIMD kernel loads it as eight numbers ([`BeamRest2::as_array`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[repr(C)]
 pub struct BeamRest2 {
     /// l₀ (m).
     pub rest_length: f64,
@@ -108,6 +112,16 @@ pub struct BeamRest2 {
 }
 
 impl BeamRest2 {
+    /// l₀, n₀ (x, y), φ_i⁰, φ_j⁰, α, β, δ as eight numbers.
+    #[inline(always)]
+    pub fn as_array(&self) -> &[f64; 8] {
+        const _: () = assert!(size_of::<BeamRest2>() == 8 * 8);
+        // SAFETY: repr(C) of f64, DVec2 (repr(C), two f64), two f64 and
+        // BeamStiffness2 (repr(C), three f64): 64 bytes (checked above),
+        // eight f64 in this order without padding.
+        unsafe { &*(self as *const BeamRest2).cast::<[f64; 8]>() }
+    }
+
     /// The stress-free beam between ends i and j in their current state, with
     /// the section of a shared edge of length `edge_length` (m).
     /// Panics when the ends coincide.

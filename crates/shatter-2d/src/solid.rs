@@ -24,9 +24,11 @@ use shatter_core::breaking::{BreakRule, Thresholds, breaks, dominant_mode};
 use shatter_core::cell_list::NeighbourList;
 use shatter_core::events::BreakEvent;
 use shatter_core::integrator::{Dof, Scheme};
+pub use shatter_core::lanes::BeamKernel;
 use shatter_core::rng::Streams;
 
 use crate::beam::{BeamEnd2, BeamMaterial2, BeamRest2, Chord, beam_loads_along};
+use crate::lanes::{EndLanes2, Real, RestLanes2, V2, beam_loads_lanes2};
 use crate::overlap::{
     BodyState2, ContactLaw2, CrossingEdges, OverlapScratch, polygon_contact, polygon_contact_cached,
 };
@@ -48,19 +50,43 @@ pub const THRESHOLD_STREAM: &str = "bend-beam-thresholds";
 /// Loads of one interaction on its two bodies: the force on i (j gets −force_i
 /// at the same point, or the beam's opposite force) and the torques on i and
 /// j, in that order — indexed by the side, so the gather needs no branch.
+/// `repr(C)`: the SIMD beam kernel stores it as four numbers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[repr(C)]
 struct PairLoad {
     force_i: DVec2,
     torque: [f64; 2],
 }
 
+impl PairLoad {
+    /// force_i (x, y), torque on i, torque on j as four numbers.
+    #[inline(always)]
+    fn as_array_mut(&mut self) -> &mut [f64; 4] {
+        const _: () = assert!(size_of::<PairLoad>() == 4 * 8);
+        // SAFETY: repr(C) of DVec2 (repr(C), two f64) and [f64; 2]: 32 bytes
+        // (checked above), four f64 in this order.
+        unsafe { &mut *(self as *mut PairLoad).cast::<[f64; 4]>() }
+    }
+}
+
 /// Per-beam deformation recorded by the load loop (for output and events).
+/// `repr(C)`: the SIMD beam kernel stores it as four numbers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[repr(C)]
 pub struct BeamState {
     pub strain: f64,
     pub theta_i: f64,
     pub theta_j: f64,
     pub energy: f64,
+}
+
+impl BeamState {
+    #[inline(always)]
+    fn as_array_mut(&mut self) -> &mut [f64; 4] {
+        const _: () = assert!(size_of::<BeamState>() == 4 * 8);
+        // SAFETY: repr(C) of four f64: 32 bytes (checked above).
+        unsafe { &mut *(self as *mut BeamState).cast::<[f64; 4]>() }
+    }
 }
 
 /// The lab-frame outlines of the polygons at the state the loads were last
@@ -312,6 +338,178 @@ struct Candidates {
     rebuilds: u64,
 }
 
+/// What the beam law reads, for the load loop's kernels.
+struct BeamInputs2<'a> {
+    x: &'a [DVec2],
+    v: &'a [DVec2],
+    phi: &'a [f64],
+    w: &'a [f64],
+    ends: &'a [[u32; 2]],
+    rest: &'a [BeamRest2],
+    intact: &'a [bool],
+    breakable: &'a [bool],
+    strain_threshold: &'a [f64],
+    theta_threshold: &'a [f64],
+    /// η of the beam damping (s); none at 0.
+    eta: f64,
+}
+
+impl BeamInputs2<'_> {
+    /// Beam `k` by the scalar law: its loads (zero when broken, or breaking
+    /// now), its deformation, and whether it breaks now.
+    #[inline(always)]
+    fn scalar(&self, k: usize, load: &mut PairLoad, state: &mut BeamState, broke: &mut bool) {
+        if !self.intact[k] {
+            *load = PairLoad::default();
+            return;
+        }
+        let [i, j] = self.ends[k];
+        let (i, j) = (i as usize, j as usize);
+        let rest = &self.rest[k];
+        let end_i = BeamEnd2 {
+            position: self.x[i],
+            angle: self.phi[i],
+        };
+        let end_j = BeamEnd2 {
+            position: self.x[j],
+            angle: self.phi[j],
+        };
+        let chord = Chord::between(end_i.position, end_j.position);
+        let l = beam_loads_along(rest, &end_i, &end_j, &chord);
+        *state = BeamState {
+            strain: l.strain,
+            theta_i: l.theta_i,
+            theta_j: l.theta_j,
+            energy: l.energy,
+        };
+        if self.breaks_now(k, state) {
+            *broke = true;
+            *load = PairLoad::default();
+            return;
+        }
+        let mut out = PairLoad {
+            force_i: l.force_i,
+            torque: [l.torque_i, l.torque_j],
+        };
+        if self.eta > 0.0 {
+            let (f, ti, tj) = beam_damping_loads_along(
+                rest,
+                &chord,
+                (self.v[i], self.w[i]),
+                (self.v[j], self.w[j]),
+                self.eta,
+            );
+            out.force_i += f;
+            out.torque[0] += ti;
+            out.torque[1] += tj;
+        }
+        *load = out;
+    }
+
+    /// Whether beam `k` in the deformation `s` breaks now.
+    #[inline(always)]
+    fn breaks_now(&self, k: usize, s: &BeamState) -> bool {
+        self.breakable[k]
+            && breaks(
+                BreakRule::Brittle,
+                s.strain,
+                s.theta_i.abs().max(s.theta_j.abs()),
+                self.strain_threshold[k],
+                self.theta_threshold[k],
+            )
+    }
+}
+
+/// The beams `k0 .. k0 + loads.len()`, `T::LANES` at a time (the tail one by
+/// one): the same bits as [`BeamInputs2::scalar`] for each (`crate::lanes`).
+#[inline(always)]
+fn beam_chunk<T: Real>(
+    inputs: &BeamInputs2,
+    k0: usize,
+    loads: &mut [PairLoad],
+    states: &mut [BeamState],
+    broke: &mut [bool],
+) {
+    let lanes = T::LANES;
+    let len = loads.len();
+    let full = len - len % lanes;
+    let (x, v, phi, w) = (inputs.x, inputs.v, inputs.phi, inputs.w);
+    for b in (0..full).step_by(lanes) {
+        let k = k0 + b;
+        let intact = &inputs.intact[k..k + lanes];
+        let write = intact
+            .iter()
+            .enumerate()
+            .fold(0, |m, (l, &on)| m | (u32::from(on) << l));
+        let (o, s, br) = (
+            &mut loads[b..b + lanes],
+            &mut states[b..b + lanes],
+            &mut broke[b..b + lanes],
+        );
+        if write != (1 << lanes) - 1 {
+            // Broken beams carry no load (as in the scalar kernel).
+            for (l, o) in o.iter_mut().enumerate() {
+                if write & (1 << l) == 0 {
+                    *o = PairLoad::default();
+                }
+            }
+            if write == 0 {
+                continue;
+            }
+        }
+        let ends = &inputs.ends[k..k + lanes];
+        let (i, j) = (
+            |l: usize| ends[l][0] as usize,
+            |l: usize| ends[l][1] as usize,
+        );
+        let end_lanes = EndLanes2 {
+            x_i: V2::load(|l| &x[i(l)]),
+            x_j: V2::load(|l| &x[j(l)]),
+            phi_i: T::from_fn(|l| phi[i(l)]),
+            phi_j: T::from_fn(|l| phi[j(l)]),
+            v_i: V2::load(|l| &v[i(l)]),
+            v_j: V2::load(|l| &v[j(l)]),
+            w_i: T::from_fn(|l| w[i(l)]),
+            w_j: T::from_fn(|l| w[j(l)]),
+        };
+        let rest = &inputs.rest[k..k + lanes];
+        let (out, ok) =
+            beam_loads_lanes2(&RestLanes2::<T>::load(|l| &rest[l]), &end_lanes, inputs.eta);
+        T::store_rows(&out.load, write, o, PairLoad::as_array_mut);
+        T::store_rows(&out.state, write, s, BeamState::as_array_mut);
+        for l in 0..lanes {
+            if write & (1 << l) == 0 {
+                continue;
+            }
+            if ok & (1 << l) == 0 {
+                inputs.scalar(k + l, &mut o[l], &mut s[l], &mut br[l]);
+            } else if inputs.breaks_now(k + l, &s[l]) {
+                br[l] = true;
+                o[l] = PairLoad::default();
+            }
+        }
+    }
+    for b in full..len {
+        inputs.scalar(k0 + b, &mut loads[b], &mut states[b], &mut broke[b]);
+    }
+}
+
+/// [`beam_chunk`] in AVX registers.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn beam_chunk_avx2(
+    inputs: &BeamInputs2,
+    k0: usize,
+    loads: &mut [PairLoad],
+    states: &mut [BeamState],
+    broke: &mut [bool],
+) {
+    beam_chunk::<crate::lanes::F64x4>(inputs, k0, loads, states, broke)
+}
+
 /// The beams of a bar to be built: the polygons they join, the shared edge's
 /// length, and whether they may break.
 #[derive(Clone, Copy, Debug)]
@@ -359,6 +557,10 @@ pub struct Solid {
     damping_body: Vec<u32>,
     /// Rigid motion of each body (scratch of the step).
     body_motion: Vec<RigidMotion>,
+    /// The implementation of the beam law (same bits whichever runs).
+    // skip: a property of the machine that runs the step, not of the state.
+    #[serde(skip, default = "BeamKernel::detect")]
+    kernel: BeamKernel,
 }
 
 /// The rigid-body motion of a set of polygons: the translation of their
@@ -746,6 +948,7 @@ impl Solid {
             timers: StageTimers::default(),
             damping_body: vec![0; n],
             body_motion: vec![RigidMotion::default()],
+            kernel: BeamKernel::detect(),
         };
         solid.rebuild_candidates();
         solid
@@ -756,6 +959,21 @@ impl Solid {
     }
     pub fn is_empty(&self) -> bool {
         self.polygons.mass.is_empty()
+    }
+
+    /// The implementation of the beam law the step runs.
+    pub fn beam_kernel(&self) -> BeamKernel {
+        self.kernel
+    }
+
+    /// Makes the step run `kernel` (benchmarks and tests; the results are the
+    /// same bits). Returns false, and keeps the current one, where this CPU
+    /// does not run it.
+    pub fn set_beam_kernel(&mut self, kernel: BeamKernel) -> bool {
+        if kernel.available() {
+            self.kernel = kernel;
+        }
+        self.kernel == kernel
     }
 
     /// The breaks of the last step, in beam order.
@@ -924,83 +1142,45 @@ impl Solid {
     fn beam_loads(&mut self) {
         let p = &self.polygons;
         let b = &mut self.beams;
-        let eta = self.params.beam_damping;
-        let (x, v, phi, w) = (
-            &p.translation.x,
-            &p.translation.v,
-            &p.rotation.x,
-            &p.rotation.v,
-        );
-        let (ends, rest, intact, breakable) = (&b.ends, &b.rest, &b.intact, &b.breakable);
-        let (eps_th, theta_th) = (&b.strain_threshold, &b.theta_threshold);
+        let inputs = BeamInputs2 {
+            x: &p.translation.x,
+            v: &p.translation.v,
+            phi: &p.rotation.x,
+            w: &p.rotation.v,
+            ends: &b.ends,
+            rest: &b.rest,
+            intact: &b.intact,
+            breakable: &b.breakable,
+            strain_threshold: &b.strain_threshold,
+            theta_threshold: &b.theta_threshold,
+            eta: self.params.beam_damping,
+        };
+        let chunk: fn(&BeamInputs2, usize, &mut [PairLoad], &mut [BeamState], &mut [bool]) =
+            match self.kernel {
+                BeamKernel::Scalar => |inputs, k0, loads, states, broke| {
+                    for (k, ((load, state), broke)) in
+                        loads.iter_mut().zip(states).zip(broke).enumerate()
+                    {
+                        inputs.scalar(k0 + k, load, state, broke);
+                    }
+                },
+                #[cfg(target_arch = "x86_64")]
+                BeamKernel::Avx2 => |inputs, k0, loads, states, broke| {
+                    // SAFETY: the kernel is only selected where the CPU has AVX2
+                    // (`BeamKernel::available`).
+                    unsafe { beam_chunk_avx2(inputs, k0, loads, states, broke) }
+                },
+                #[cfg(not(target_arch = "x86_64"))]
+                _ => unreachable!("only the scalar kernel is available off x86-64"),
+            };
         // Fixed chunks of beams, each a plain loop over its slices.
         b.load
             .par_chunks_mut(MIN_PAR_LEN)
             .zip(b.state.par_chunks_mut(MIN_PAR_LEN))
             .zip(b.broke.par_chunks_mut(MIN_PAR_LEN))
             .enumerate()
-            .for_each(|(chunk, ((loads, states), broke))| {
-                let first = chunk * MIN_PAR_LEN;
-                let range = first..first + loads.len();
-                let beams = ends[range.clone()]
-                    .iter()
-                    .zip(&rest[range.clone()])
-                    .zip(intact[range.clone()].iter().zip(&breakable[range]));
-                for (k, (((load, state), broke), ((&[i, j], rest), (&intact, &breakable)))) in loads
-                    .iter_mut()
-                    .zip(states)
-                    .zip(broke)
-                    .zip(beams)
-                    .enumerate()
-                {
-                    if !intact {
-                        *load = PairLoad::default();
-                        continue;
-                    }
-                    let (i, j) = (i as usize, j as usize);
-                    let end_i = BeamEnd2 {
-                        position: x[i],
-                        angle: phi[i],
-                    };
-                    let end_j = BeamEnd2 {
-                        position: x[j],
-                        angle: phi[j],
-                    };
-                    let chord = Chord::between(end_i.position, end_j.position);
-                    let l = beam_loads_along(rest, &end_i, &end_j, &chord);
-                    *state = BeamState {
-                        strain: l.strain,
-                        theta_i: l.theta_i,
-                        theta_j: l.theta_j,
-                        energy: l.energy,
-                    };
-                    let k = first + k;
-                    if breakable
-                        && breaks(
-                            BreakRule::Brittle,
-                            l.strain,
-                            l.theta_max(),
-                            eps_th[k],
-                            theta_th[k],
-                        )
-                    {
-                        *broke = true;
-                        *load = PairLoad::default();
-                        continue;
-                    }
-                    let mut out = PairLoad {
-                        force_i: l.force_i,
-                        torque: [l.torque_i, l.torque_j],
-                    };
-                    if eta > 0.0 {
-                        let (f, ti, tj) =
-                            beam_damping_loads_along(rest, &chord, (v[i], w[i]), (v[j], w[j]), eta);
-                        out.force_i += f;
-                        out.torque[0] += ti;
-                        out.torque[1] += tj;
-                    }
-                    *load = out;
-                }
+            .for_each(|(c, ((loads, states), broke))| {
+                chunk(&inputs, c * MIN_PAR_LEN, loads, states, broke)
             });
     }
 

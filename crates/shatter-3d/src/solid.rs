@@ -32,49 +32,7 @@ const NO_BEAM: u32 = u32::MAX;
 /// Beams per parallel task of the SIMD load loop (a multiple of every lane count).
 const BEAM_CHUNK: usize = 512;
 
-/// Which implementation of the beam law the load loop runs. All give the same
-/// bits (`crate::lanes`); they differ in speed only. [`BeamKernel::detect`]
-/// picks the widest the CPU has.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BeamKernel {
-    /// One beam at a time.
-    Scalar,
-    /// Four beams at a time in AVX registers (x86-64 with AVX2).
-    Avx2,
-}
-
-impl BeamKernel {
-    /// Every kernel, narrowest first.
-    pub const ALL: [BeamKernel; 2] = [BeamKernel::Scalar, BeamKernel::Avx2];
-
-    /// The widest kernel this CPU runs.
-    pub fn detect() -> BeamKernel {
-        *BeamKernel::ALL
-            .iter()
-            .rev()
-            .find(|k| k.available())
-            .unwrap_or(&BeamKernel::Scalar)
-    }
-
-    /// Whether this CPU runs the kernel.
-    pub fn available(self) -> bool {
-        match self {
-            BeamKernel::Scalar => true,
-            #[cfg(target_arch = "x86_64")]
-            BeamKernel::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
-            #[cfg(not(target_arch = "x86_64"))]
-            _ => false,
-        }
-    }
-
-    /// Its name in benchmarks: "scalar", "avx2".
-    pub fn name(self) -> &'static str {
-        match self {
-            BeamKernel::Scalar => "scalar",
-            BeamKernel::Avx2 => "avx2",
-        }
-    }
-}
+pub use shatter_core::lanes::BeamKernel;
 
 /// The particles: state as structure of arrays.
 #[derive(Serialize, Deserialize)]

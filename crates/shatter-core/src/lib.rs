@@ -7,6 +7,7 @@ pub mod breaking;
 pub mod cell_list;
 pub mod events;
 pub mod integrator;
+pub mod lanes;
 pub mod math;
 pub mod rng;
 pub mod union_find;

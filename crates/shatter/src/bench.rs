@@ -458,7 +458,7 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
     let n = template.solid.len();
     let beams = template.solid.beams.len();
     println!(
-        "bench bend: {} × {} cells, {} polygons, {} beams, dt = {:.3e} s, {}, outer-fibre prestrain {}, {} warm-up + {} timed steps",
+        "bench bend: {} × {} cells, {} polygons, {} beams, dt = {:.3e} s, {}, outer-fibre prestrain {}, {} warm-up + {} timed steps, beam kernel {}",
         cfg.bar.length_cells,
         cfg.bar.depth_cells,
         n,
@@ -467,7 +467,8 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
         args.integrator,
         args.prestrain,
         warmup,
-        steps
+        steps,
+        template.solid.beam_kernel().name()
     );
     drop(template);
     let mut baseline = None;
