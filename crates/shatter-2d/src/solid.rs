@@ -436,11 +436,7 @@ fn beam_chunk<T: Real>(
     let (x, v, phi, w) = (inputs.x, inputs.v, inputs.phi, inputs.w);
     for b in (0..full).step_by(lanes) {
         let k = k0 + b;
-        let intact = &inputs.intact[k..k + lanes];
-        let write = intact
-            .iter()
-            .enumerate()
-            .fold(0, |m, (l, &on)| m | (u32::from(on) << l));
+        let write = shatter_core::lanes::mask_of(&inputs.intact[k..k + lanes]);
         let (o, s, br) = (
             &mut loads[b..b + lanes],
             &mut states[b..b + lanes],

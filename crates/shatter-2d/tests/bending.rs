@@ -6,14 +6,11 @@ use glam::DVec2;
 use shatter_2d::bending::{Bend, StopReason, count_bursts};
 use shatter_2d::config::{BendConfig, DampingFrame};
 
+mod bars;
+
 /// A bar small enough for a test, loaded fast.
 fn small_config() -> BendConfig {
-    let mut cfg = BendConfig::default();
-    cfg.bar.length_cells = 24;
-    cfg.bar.depth_cells = 12;
-    cfg.plates.side_cells = 4.0;
-    cfg.plates.support_inset_cells = 3.0;
-    cfg.plates.velocity = 2.0;
+    let mut cfg = bars::small_bar();
     cfg.run.max_time = 1.0e-3;
     cfg
 }

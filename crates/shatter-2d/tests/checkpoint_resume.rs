@@ -6,15 +6,11 @@
 use shatter_2d::bending::Bend;
 use shatter_2d::config::BendConfig;
 
+mod bars;
+
 /// The small bar of `shatter`'s bend tests, loaded fast.
 fn small_config() -> BendConfig {
-    let mut cfg = BendConfig::default();
-    cfg.bar.length_cells = 24;
-    cfg.bar.depth_cells = 12;
-    cfg.plates.side_cells = 4.0;
-    cfg.plates.support_inset_cells = 3.0;
-    cfg.plates.velocity = 2.0;
-    cfg
+    bars::small_bar()
 }
 
 #[test]

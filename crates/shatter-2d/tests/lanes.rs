@@ -5,9 +5,10 @@
 use glam::DVec2;
 use shatter_2d::beam::{BeamEnd2, BeamMaterial2, BeamRest2, Chord, beam_loads_along};
 use shatter_2d::bending::Bend;
-use shatter_2d::config::BendConfig;
 use shatter_2d::lanes::{BeamLanes2, EndLanes2, Real, RestLanes2, V2, beam_loads_lanes2};
 use shatter_2d::solid::{BeamKernel, beam_damping_loads_along};
+
+mod bars;
 
 const MATERIAL: BeamMaterial2 = BeamMaterial2 {
     youngs_modulus: 1e10,
@@ -177,12 +178,7 @@ fn avx2_lanes_give_the_scalar_bits() {
 /// A small bar loaded fast until it breaks, with the given kernel: the break
 /// events and the final positions' bits.
 fn breaking_run(kernel: BeamKernel) -> (Vec<String>, Vec<u64>) {
-    let mut cfg = BendConfig::default();
-    cfg.bar.length_cells = 24;
-    cfg.bar.depth_cells = 12;
-    cfg.plates.side_cells = 4.0;
-    cfg.plates.support_inset_cells = 3.0;
-    cfg.plates.velocity = 2.0;
+    let mut cfg = bars::small_bar();
     cfg.run.max_time = 3.0e-4;
     let mut bend = Bend::new(&cfg).unwrap();
     assert!(bend.solid.set_beam_kernel(kernel));

@@ -469,12 +469,8 @@ fn beam_chunk<T: Real>(
     let (x, r) = (inputs.x, inputs.r);
     for b in (0..full).step_by(lanes) {
         let k = k0 + b;
-        let intact = &inputs.intact[k..k + lanes];
         // Broken beams: see the scalar kernel.
-        let write = intact
-            .iter()
-            .enumerate()
-            .fold(0, |m, (l, &on)| m | (u32::from(on) << l));
+        let write = shatter_core::lanes::mask_of(&inputs.intact[k..k + lanes]);
         if write == 0 {
             continue;
         }

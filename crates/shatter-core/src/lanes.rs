@@ -95,6 +95,16 @@ impl Real for f64 {
     }
 }
 
+/// The lane mask of `flags`: bit `l` set where `flags[l]` (e.g. the intact
+/// beams of a group, whose results a kernel stores).
+#[inline(always)]
+pub fn mask_of(flags: &[bool]) -> u32 {
+    flags
+        .iter()
+        .enumerate()
+        .fold(0, |m, (l, &on)| m | (u32::from(on) << l))
+}
+
 /// Which implementation of the beam law the load loop runs. All give the same
 /// bits (the module documentation); they differ in speed only. [`BeamKernel::detect`]
 /// picks the widest the CPU has.
