@@ -81,6 +81,7 @@ pub struct BeamState {
 }
 
 impl BeamState {
+    /// strain, θ_i, θ_j, energy as four numbers.
     #[inline(always)]
     fn as_array_mut(&mut self) -> &mut [f64; 4] {
         const _: () = assert!(size_of::<BeamState>() == 4 * 8);
