@@ -85,15 +85,14 @@ pub struct BenchArgs {
     /// (one file per thread count: `NAME.t<threads>.csv`).
     #[arg(long)]
     pub stages: Option<PathBuf>,
-    /// Impact: implementations of the beam law to time, comma-separated:
-    /// scalar, avx2, or auto (the widest this CPU runs). They give the
-    /// same bits. Several are timed in one run, switching every
-    /// `--alternate-every` steps; the first is the baseline of the "vs the
-    /// first kernel" column.
+    /// Implementations of the beam law to time, comma-separated: scalar,
+    /// avx2, or auto (the widest this CPU runs). They give the same bits.
+    /// Several are timed in one run, switching every `--alternate-every`
+    /// steps; the first is the baseline of the "vs the first kernel" column.
     #[arg(long, value_delimiter = ',', default_value = "auto")]
     pub kernels: Vec<String>,
-    /// Impact, with several `--kernels`: steps between switches of kernel in
-    /// the one timed run.
+    /// With several `--kernels`: steps between switches of kernel in the one
+    /// timed run.
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..))]
     pub alternate_every: u64,
     /// Steps per row of `--stages`.
@@ -446,9 +445,11 @@ const REFERENCE_BLOCKS: u64 = 4;
 fn bend(args: &BenchArgs) -> Result<(), Failure> {
     let steps = args.steps.unwrap_or(1000);
     let warmup = args.warmup.unwrap_or(200);
+    let kernel_list = kernels(&args.kernels)?;
     let cfg = bend_config(args)?;
     let build = |cfg: &BendConfig| {
         let mut bend = Bend::new(cfg).map_err(|e| Failure::input(e.to_string()))?;
+        bend.solid.set_beam_kernel(kernel_list[0]);
         if args.prestrain > 0.0 {
             prebend(&mut bend, cfg, args.prestrain);
         }
@@ -468,13 +469,17 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
         args.prestrain,
         warmup,
         steps,
-        template.solid.beam_kernel().name()
+        kernel_list
+            .iter()
+            .map(|k| k.name())
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     drop(template);
     let mut baseline = None;
     for &threads in &args.threads {
         let pool = thread_pool(Some(threads))?;
-        let (seconds, reference_seconds, window) = pool.install(|| {
+        let (seconds, reference_seconds, per_kernel, window) = pool.install(|| {
             // The same bar twice: with the overlaps from the last step's
             // crossing edges (the engine) and with every overlap clipped (the
             // reference algorithm), timed in alternating blocks so that both
@@ -504,6 +509,8 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             let (mut seconds, mut reference_seconds) = (0.0, 0.0);
             let blocks = REFERENCE_BLOCKS.min(steps.max(1));
             let mut k = 0;
+            // Per kernel: seconds, beam-stage seconds, steps.
+            let mut per_kernel = vec![(0.0, 0.0, 0u64); kernel_list.len()];
             for block in 0..blocks {
                 let block_steps = steps * (block + 1) / blocks - steps * block / blocks;
                 if let Some(reference) = &mut reference {
@@ -515,7 +522,16 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
                 }
                 let start = Instant::now();
                 for _ in 0..block_steps {
+                    // The kernels (the same bits) take turns every
+                    // --alternate-every steps.
+                    let which = ((k / args.alternate_every) as usize) % kernel_list.len();
+                    bend.solid.set_beam_kernel(kernel_list[which]);
+                    let (step_start, beams_before) = (Instant::now(), bend.solid.timers.beams);
                     bend.step().map_err(|e| Failure::run(e.to_string()))?;
+                    let slot = &mut per_kernel[which];
+                    slot.0 += step_start.elapsed().as_secs_f64();
+                    slot.1 += bend.solid.timers.beams - beams_before;
+                    slot.2 += 1;
                     k += 1;
                     if k % (steps.max(1) / samples).max(1) == 0 {
                         // Ten scans of the lists per window: negligible.
@@ -534,6 +550,7 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             Ok::<_, Failure>((
                 seconds,
                 reference_seconds,
+                per_kernel,
                 (
                     stages(&before),
                     stages(&after),
@@ -592,6 +609,30 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             })
             .collect();
         println!("  per step: {}", stage_text.join(", "));
+        if kernel_list.len() > 1 {
+            let first = per_kernel[0].0 / per_kernel[0].2.max(1) as f64;
+            for (kernel, &(secs, beam_secs, count)) in kernel_list.iter().zip(&per_kernel) {
+                let count = count.max(1) as f64;
+                let (per, beam_per) = (secs / count, beam_secs / count);
+                println!(
+                    "  kernel = {}: {:.3} ms/step, beam stage {:.3} ms ({:.1} ns per beam), vs the first kernel = {:.2}x ({} steps, alternating every {})",
+                    kernel.name(),
+                    per * 1e3,
+                    beam_per * 1e3,
+                    beam_per * 1e9 / beams.max(1) as f64,
+                    first / per,
+                    count,
+                    args.alternate_every
+                );
+                println!(
+                    "SHATTER_BENCH bench=bend kernel={} threads={threads} ms_per_step={:.4} beam_stage_ms_per_step={:.4} steps={} polygons={n} beams={beams}",
+                    kernel.name(),
+                    per * 1e3,
+                    beam_per * 1e3,
+                    count
+                );
+            }
+        }
         let reference_field = if args.no_reference {
             String::new()
         } else {

@@ -1,6 +1,7 @@
 //! `shatter bench impact --kernels`: several beam kernels timed in one run,
 //! one result line per kernel, and a kernel name that is not one is refused
-//! with exit 2; `bench bend --no-reference` times the engine alone
+//! with exit 2; `bench bend --no-reference` times the engine alone, and
+//! `bench bend --kernels` its beam kernels in one run
 //! (BENCHMARKS.md).
 
 mod common;
@@ -103,5 +104,49 @@ fn bench_bend_without_the_reference_times_the_engine_alone() {
             with_reference,
             "{stdout}"
         );
+    }
+}
+
+#[test]
+fn bench_bend_times_each_kernel_in_one_run() {
+    let dir = Scratch::new("bench-bend-kernels");
+    let out = shatter(
+        &dir.0,
+        &[
+            "bench",
+            "bend",
+            "--length-cells",
+            "20",
+            "--depth-cells",
+            "10",
+            "--threads",
+            "1",
+            "--steps",
+            "40",
+            "--warmup",
+            "2",
+            "--no-reference",
+            "--kernels",
+            "scalar,auto",
+            "--alternate-every",
+            "10",
+        ],
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("SHATTER_BENCH bench=bend kernel="))
+        .collect();
+    assert_eq!(lines.len(), 2, "{stdout}");
+    assert!(lines[0].contains("kernel=scalar"), "{}", lines[0]);
+    // Each kernel ran half of the 40 steps (switching every 10).
+    for line in &lines {
+        assert!(line.contains(" steps=20 "), "{line}");
+        assert!(line.contains("beam_stage_ms_per_step="), "{line}");
     }
 }
