@@ -7,7 +7,7 @@
 //! force, applied at the same point, and its own torque.
 
 use crate::clip::{CLIP_CAPACITY, Side, TaggedPolygon};
-use crate::polygon::{Bounded, Tolerances, area_centroid, bounding_box, cross};
+use crate::polygon::{Bounded, Tolerances, area_centroid, bounding_box, cross, twice_signed_area};
 use arrayvec::ArrayVec;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -468,6 +468,78 @@ pub fn contact_geometry_cached(
     )
 }
 
+/// What the force law reads of an overlap: its area, the point where the
+/// force acts and the unit normal from j toward i (the fields of
+/// [`ContactGeometry`] of the same name).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactLine {
+    /// Area A of the intersection polygon (m²).
+    pub area: f64,
+    /// Where the force acts (m).
+    pub point: DVec2,
+    /// Unit normal from j toward i; zero when none is defined.
+    pub normal: DVec2,
+}
+
+impl From<ContactGeometry> for ContactLine {
+    #[inline]
+    fn from(g: ContactGeometry) -> ContactLine {
+        ContactLine {
+            area: g.area,
+            point: g.point,
+            normal: g.normal,
+        }
+    }
+}
+
+/// [`contact_geometry_cached`] for the force law alone: the same area, point
+/// and normal to the last bit, without the overlap's centroid where the
+/// crossing edges give the overlap (the centroid is only the force's point of
+/// an inclusion, which the clip handles).
+#[inline]
+pub fn contact_line_cached(
+    scratch: &mut OverlapScratch,
+    polygon_i: Bounded<'_>,
+    polygon_j: Bounded<'_>,
+    centroid_i: DVec2,
+    centroid_j: DVec2,
+    tolerances: &Tolerances,
+    edges: &mut CrossingEdges,
+) -> Option<ContactLine> {
+    let scale = pair_scale(polygon_i.bounds, polygon_j.bounds);
+    if *edges != CrossingEdges::UNKNOWN
+        && let Some((x1, x2)) = scratch.overlap_from_crossings(
+            polygon_i.vertices,
+            polygon_j.vertices,
+            *edges,
+            scale,
+            tolerances,
+        )
+    {
+        // The area's sum as `area_centroid` forms it: the same bits.
+        let area = 0.5 * twice_signed_area(scratch.buffers[0].vertices());
+        if area <= tolerances.min_area * scale * scale {
+            return None;
+        }
+        let (point, normal) = line_point_normal(x1, x2, centroid_i - centroid_j);
+        return Some(ContactLine {
+            area,
+            point,
+            normal,
+        });
+    }
+    clipped_geometry(
+        scratch,
+        polygon_i,
+        polygon_j,
+        scale,
+        centroid_i - centroid_j,
+        tolerances,
+        edges,
+    )
+    .map(ContactLine::from)
+}
+
 /// The scale of a pair: the smaller bounding-box size of the two (m).
 #[inline]
 fn pair_scale(box_i: (DVec2, DVec2), box_j: (DVec2, DVec2)) -> f64 {
@@ -563,6 +635,22 @@ fn line_geometry(
     p2: DVec2,
     centre_line: DVec2,
 ) -> ContactGeometry {
+    let (point, normal) = line_point_normal(p1, p2, centre_line);
+    ContactGeometry {
+        area,
+        overlap_centroid,
+        p1,
+        p2,
+        point,
+        normal,
+        kind: ContactLineKind::Crossing,
+    }
+}
+
+/// The midpoint of the contact line P₁P₂ and its unit perpendicular that
+/// points along `centre_line` (c_i − c_j).
+#[inline]
+fn line_point_normal(p1: DVec2, p2: DVec2, centre_line: DVec2) -> (DVec2, DVec2) {
     let along = (p2 - p1).normalize();
     // Any perpendicular will do: the centroids fix the sign.
     let normal = DVec2::new(along.y, -along.x);
@@ -571,15 +659,7 @@ fn line_geometry(
     } else {
         normal
     };
-    ContactGeometry {
-        area,
-        overlap_centroid,
-        p1,
-        p2,
-        point: 0.5 * (p1 + p2),
-        normal,
-        kind: ContactLineKind::Crossing,
-    }
+    (0.5 * (p1 + p2), normal)
 }
 
 /// The edges on which the outlines of two overlapping convex polygons i and
@@ -858,7 +938,44 @@ pub fn characteristic_length(d_i: f64, d_j: f64) -> f64 {
 /// (m), L_c = [`characteristic_length`] (m).
 #[inline]
 pub fn overlap_force(area: f64, youngs_modulus: f64, thickness: f64, d_i: f64, d_j: f64) -> f64 {
-    youngs_modulus * area * thickness / characteristic_length(d_i, d_j)
+    overlap_force_of(
+        area,
+        youngs_modulus,
+        thickness,
+        characteristic_length(d_i, d_j),
+    )
+}
+
+/// [`overlap_force`] with the pair's L_c already known (m): F = Y A t / L_c.
+#[inline]
+pub fn overlap_force_of(area: f64, youngs_modulus: f64, thickness: f64, length: f64) -> f64 {
+    youngs_modulus * area * thickness / length
+}
+
+/// What the contact law needs of a pair that does not change while both
+/// polygons keep their shapes: L_c ([`characteristic_length`]) and m*
+/// ([`reduced_mass`]). An engine computes them once per candidate pair; the
+/// loads are the same to the last bit as with them computed at each step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PairConstants {
+    /// L_c (m).
+    pub characteristic_length: f64,
+    /// m* (kg).
+    pub reduced_mass: f64,
+}
+
+impl PairConstants {
+    /// The constants of bodies i and j.
+    #[inline]
+    pub fn of(body_i: &BodyState2, body_j: &BodyState2) -> PairConstants {
+        PairConstants {
+            characteristic_length: characteristic_length(
+                body_i.equivalent_diameter,
+                body_j.equivalent_diameter,
+            ),
+            reduced_mass: reduced_mass(body_i.mass, body_j.mass),
+        }
+    }
 }
 
 /// The reduced mass m* = m_i m_j/(m_i + m_j) (kg); m_i for an immovable j
@@ -918,6 +1035,36 @@ impl BodyState2 {
     /// Velocity of the body's material point at `point` (m/s): v + ω ẑ × r.
     #[inline]
     pub fn velocity_at(&self, point: DVec2) -> DVec2 {
+        self.motion().velocity_at(point)
+    }
+
+    /// The body's rigid motion.
+    #[inline]
+    pub fn motion(&self) -> BodyMotion2 {
+        BodyMotion2 {
+            centroid: self.centroid,
+            velocity: self.velocity,
+            angular_velocity: self.angular_velocity,
+        }
+    }
+}
+
+/// The rigid motion of one polygon: what the contact law reads of a body at
+/// each step (its mass and size enter through [`PairConstants`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyMotion2 {
+    /// Centroid (m).
+    pub centroid: DVec2,
+    /// Velocity of the centroid (m/s).
+    pub velocity: DVec2,
+    /// Angular velocity ω, counter-clockwise positive (rad/s).
+    pub angular_velocity: f64,
+}
+
+impl BodyMotion2 {
+    /// Velocity of the body's material point at `point` (m/s): v + ω ẑ × r.
+    #[inline]
+    pub fn velocity_at(&self, point: DVec2) -> DVec2 {
         self.velocity + self.angular_velocity * (point - self.centroid).perp()
     }
 }
@@ -962,19 +1109,38 @@ pub fn contact_loads(
     body_j: &BodyState2,
     law: &ContactLaw2,
 ) -> ContactLoads2 {
-    let n = geometry.normal;
+    contact_loads_of(
+        &ContactLine::from(*geometry),
+        &body_i.motion(),
+        &body_j.motion(),
+        law,
+        &PairConstants::of(body_i, body_j),
+    )
+}
+
+/// [`contact_loads`] from the [`ContactLine`], the motions of the two bodies
+/// and the pair's [`PairConstants`]: the same loads to the last bit.
+#[inline]
+pub fn contact_loads_of(
+    line: &ContactLine,
+    body_i: &BodyMotion2,
+    body_j: &BodyMotion2,
+    law: &ContactLaw2,
+    constants: &PairConstants,
+) -> ContactLoads2 {
+    let n = line.normal;
     if n == DVec2::ZERO {
         return ContactLoads2::default();
     }
-    let elastic = overlap_force(
-        geometry.area,
+    let elastic = overlap_force_of(
+        line.area,
         law.youngs_modulus,
         law.thickness,
-        body_i.equivalent_diameter,
-        body_j.equivalent_diameter,
+        constants.characteristic_length,
     );
-    let m_star = reduced_mass(body_i.mass, body_j.mass);
-    let v = body_i.velocity_at(geometry.point) - body_j.velocity_at(geometry.point);
+    let m_star = constants.reduced_mass;
+    let point = line.point;
+    let v = body_i.velocity_at(point) - body_j.velocity_at(point);
     let vn = v.dot(n);
     // Overlapping polygons only push: the damping may cancel the elastic
     // part of a separating contact, never turn it into a pull.
@@ -993,8 +1159,8 @@ pub fn contact_loads(
     }
     ContactLoads2 {
         force,
-        torque_i: cross(geometry.point - body_i.centroid, force),
-        torque_j: cross(geometry.point - body_j.centroid, -force),
+        torque_i: cross(point - body_i.centroid, force),
+        torque_j: cross(point - body_j.centroid, -force),
         elastic,
         dissipation,
     }

@@ -30,7 +30,8 @@ use shatter_core::rng::Streams;
 use crate::beam::{BeamEnd2, BeamMaterial2, BeamRest2, Chord, beam_loads_along};
 use crate::lanes::{EndLanes2, Real, RestLanes2, V2, beam_loads_lanes2};
 use crate::overlap::{
-    BodyState2, ContactLaw2, CrossingEdges, OverlapScratch, polygon_contact, polygon_contact_cached,
+    BodyMotion2, BodyState2, ContactLaw2, CrossingEdges, OverlapScratch, PairConstants,
+    characteristic_length, contact_line_cached, contact_loads_of, polygon_contact, reduced_mass,
 };
 use crate::polygon::{ConvexPolygon, Outlines, Tolerances, cross};
 use crate::voronoi::Tessellation;
@@ -326,6 +327,8 @@ struct Candidates {
     /// Per pair, the edges its outlines crossed on when it last overlapped
     /// (tried first at the next step, see [`CrossingEdges`]).
     pair_edges: Vec<CrossingEdges>,
+    /// Per pair, its L_c and m* (the polygons keep their shapes and masses).
+    pair_constants: Vec<PairConstants>,
     pair_adjacency: Adjacency,
     /// (polygon, plate) pairs, polygon-major.
     plate_pairs: Vec<(u32, u32)>,
@@ -1041,6 +1044,14 @@ impl Solid {
         c.pair_edges.clear();
         c.pair_edges
             .resize(c.list.pairs.len(), CrossingEdges::UNKNOWN);
+        c.pair_constants.clear();
+        c.pair_constants.extend(c.list.pairs.iter().map(|&(i, j)| {
+            let (i, j) = (i as usize, j as usize);
+            PairConstants {
+                characteristic_length: characteristic_length(p.diameter[i], p.diameter[j]),
+                reduced_mass: reduced_mass(p.mass[i], p.mass[j]),
+            }
+        }));
         c.pair_adjacency
             .build(x.len(), c.list.pairs.iter().copied());
         c.plate_pairs.clear();
@@ -1240,15 +1251,25 @@ impl Solid {
         let tol = &this.params.tolerances;
         let reuse = this.reuse_crossing_edges;
         // Fixed chunks of pairs, each a plain loop with its own scratch.
+        let motion = |k: usize| BodyMotion2 {
+            centroid: x[k],
+            velocity: p.translation.v[k],
+            angular_velocity: p.rotation.v[k],
+        };
         c.pair_load
             .par_chunks_mut(MIN_PAR_LEN)
             .zip(c.pair_hint.par_chunks_mut(MIN_PAR_LEN))
             .zip(c.pair_edges.par_chunks_mut(MIN_PAR_LEN))
             .zip(c.list.pairs.par_chunks(MIN_PAR_LEN))
-            .for_each(|(((loads, hints), edges), pairs)| {
+            .zip(c.pair_constants.par_chunks(MIN_PAR_LEN))
+            .for_each(|((((loads, hints), edges), pairs), constants)| {
                 let mut scratch = OverlapScratch::new();
-                for (((load, hint), edges), &(i, j)) in
-                    loads.iter_mut().zip(hints).zip(edges).zip(pairs)
+                for ((((load, hint), edges), &(i, j)), constants) in loads
+                    .iter_mut()
+                    .zip(hints)
+                    .zip(edges)
+                    .zip(pairs)
+                    .zip(constants)
                 {
                     let (i, j) = (i as usize, j as usize);
                     // Bounding circles apart (with a slack far above
@@ -1278,17 +1299,9 @@ impl Solid {
                         *edges = CrossingEdges::UNKNOWN;
                     }
                     let (a, b) = (world.bounded(i), world.bounded(j));
-                    let contact = polygon_contact_cached(
-                        &mut scratch,
-                        a,
-                        b,
-                        &this.body(i),
-                        &this.body(j),
-                        law,
-                        tol,
-                        edges,
-                    );
-                    (*hint, *load) = contact.map_or((0, PairLoad::default()), |(_, l)| {
+                    let line = contact_line_cached(&mut scratch, a, b, x[i], x[j], tol, edges);
+                    (*hint, *load) = line.map_or((0, PairLoad::default()), |line| {
+                        let l = contact_loads_of(&line, &motion(i), &motion(j), law, constants);
                         let load = PairLoad {
                             force_i: l.force,
                             torque: [l.torque_i, l.torque_j],

@@ -5,7 +5,8 @@
 use glam::DVec2;
 use proptest::prelude::*;
 use shatter_2d::overlap::{
-    CrossingEdges, contact_geometry_cached, crossing_edges, overlap_from_crossings,
+    BodyState2, ContactLaw2, CrossingEdges, PairConstants, contact_geometry_cached,
+    contact_line_cached, contact_loads, contact_loads_of, crossing_edges, overlap_from_crossings,
 };
 use shatter_2d::polygon::{Bounded, ConvexPolygon, Tolerances, area_centroid};
 use shatter_2d::voronoi::{JitteredLattice, Tessellation};
@@ -180,4 +181,88 @@ fn pressed_voronoi_neighbours_reuse_their_edges() {
     println!("{reused} of {evaluations} overlaps from the last step's edges ({share:.3})");
     // 4 of every 5 evaluations come after a first one; most must reuse.
     assert!(share > 0.7, "only {share:.3} reused");
+}
+
+/// The engine's path (`contact_line_cached`, then `contact_loads_of` with the
+/// pair's constants computed once) against the public one
+/// (`contact_geometry_cached`, then `contact_loads`): the same edges, area,
+/// point, normal and loads to the last bit, step after step, for pressed
+/// Voronoi neighbours that turn, slide and spin.
+#[test]
+fn the_engine_path_gives_the_same_bits() {
+    let tol = Tolerances::default();
+    let lattice = JitteredLattice::new(20, 10, 1e-3, 0.8).expect("valid lattice");
+    let t = Tessellation::generate(&lattice, &Streams::new(5), &tol).expect("tessellation");
+    let law = ContactLaw2 {
+        youngs_modulus: 5e9,
+        thickness: 1e-3,
+        normal_damping: 2e5,
+        tangential_damping: 1e5,
+        friction_coefficient: 0.3,
+        friction: true,
+    };
+    let body = |c: &ConvexPolygon, s: f64| BodyState2 {
+        centroid: c.centroid(),
+        velocity: DVec2::new(0.3 * s, -0.2 + 0.1 * s),
+        angular_velocity: 40.0 - 9.0 * s,
+        mass: 7.8e3 * c.area() * 1e-3,
+        equivalent_diameter: c.equivalent_diameter(),
+    };
+    let (mut compared, mut fast, mut pushing) = (0, 0, 0);
+    for e in &t.edges {
+        let (a, b) = (&t.cells[e.i], &t.cells[e.j]);
+        let towards = a.centroid() - b.centroid();
+        let (mut edges_public, mut edges_engine) = (CrossingEdges::UNKNOWN, CrossingEdges::UNKNOWN);
+        for step in 1..=6 {
+            let s = step as f64;
+            let moved = b.transformed(1.5e-4 * s, 1e-3 * s * towards);
+            let (body_i, body_j) = (body(a, s), body(&moved, -s));
+            let known = edges_engine != CrossingEdges::UNKNOWN;
+            let public = contact_geometry_cached(
+                &mut Default::default(),
+                Bounded::new(a.vertices()),
+                Bounded::new(moved.vertices()),
+                body_i.centroid,
+                body_j.centroid,
+                &tol,
+                &mut edges_public,
+            );
+            let engine = contact_line_cached(
+                &mut Default::default(),
+                Bounded::new(a.vertices()),
+                Bounded::new(moved.vertices()),
+                body_i.centroid,
+                body_j.centroid,
+                &tol,
+                &mut edges_engine,
+            );
+            assert_eq!(edges_public, edges_engine, "edge {e:?} step {step}");
+            assert_eq!(public.is_some(), engine.is_some(), "edge {e:?} step {step}");
+            let (Some(g), Some(line)) = (public, engine) else {
+                continue;
+            };
+            assert_eq!(g.area.to_bits(), line.area.to_bits(), "area");
+            assert_eq!(g.point, line.point, "point");
+            assert_eq!(g.normal, line.normal, "normal");
+            let reference = contact_loads(&g, &body_i, &body_j, &law);
+            let loads = contact_loads_of(
+                &line,
+                &body_i.motion(),
+                &body_j.motion(),
+                &law,
+                &PairConstants::of(&body_i, &body_j),
+            );
+            assert_eq!(reference, loads, "loads, edge {e:?} step {step}");
+            pushing += usize::from(reference.force != DVec2::ZERO);
+            compared += 1;
+            fast += usize::from(known);
+        }
+    }
+    println!("{compared} overlaps compared, {fast} with known edges, {pushing} pushing");
+    // Most evaluations after the first of a pair take the crossing edges, and
+    // most contacts push (the others are cancelled by their damping).
+    assert!(
+        compared > 200 && fast * 2 > compared && pushing * 2 > compared,
+        "{compared} / {fast} / {pushing}"
+    );
 }
