@@ -9,6 +9,7 @@ pub mod beam;
 pub mod bending;
 pub mod clip;
 pub mod config;
+pub mod contact_lanes;
 pub mod lanes;
 pub mod overlap;
 pub mod polygon;

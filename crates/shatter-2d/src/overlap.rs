@@ -542,7 +542,7 @@ pub fn contact_line_cached(
 
 /// The scale of a pair: the smaller bounding-box size of the two (m).
 #[inline]
-fn pair_scale(box_i: (DVec2, DVec2), box_j: (DVec2, DVec2)) -> f64 {
+pub(crate) fn pair_scale(box_i: (DVec2, DVec2), box_j: (DVec2, DVec2)) -> f64 {
     (box_i.1 - box_i.0)
         .max_element()
         .min((box_j.1 - box_j.0).max_element())
@@ -776,11 +776,11 @@ pub fn crossing_edges(
 /// How far (as a fraction of the edge) a crossing of [`CrossingEdges`] must
 /// stay from the ends of its edges: far above the round-off of the crossing
 /// parameters, even of nearly parallel edges.
-const CROSSING_END: f64 = 1e-7;
+pub(crate) const CROSSING_END: f64 = 1e-7;
 
 /// How many times the clip's merging length consecutive vertices of an
 /// overlap from [`CrossingEdges`] must be apart.
-const SPACING: f64 = 16.0;
+pub(crate) const SPACING: f64 = 16.0;
 
 /// The crossing X = p + t (q − p) = r + u (s − r) of the segments p→q and
 /// r→s, with t and u, when both lie in (CROSSING_END, 1 − CROSSING_END).

@@ -28,13 +28,16 @@ pub use shatter_core::lanes::BeamKernel;
 use shatter_core::rng::Streams;
 
 use crate::beam::{BeamEnd2, BeamMaterial2, BeamRest2, Chord, beam_loads_along};
+use crate::contact_lanes::{LanePair, contact_loads_lanes};
 use crate::lanes::{EndLanes2, Real, RestLanes2, V2, beam_loads_lanes2};
 use crate::overlap::{
     BodyMotion2, BodyState2, ContactLaw2, CrossingEdges, OverlapScratch, PairConstants,
-    characteristic_length, contact_line_cached, contact_loads_of, polygon_contact, reduced_mass,
+    characteristic_length, contact_line_cached, contact_loads_of, pair_scale, polygon_contact,
+    reduced_mass,
 };
 use crate::polygon::{ConvexPolygon, Outlines, Tolerances, cross};
 use crate::voronoi::Tessellation;
+use arrayvec::ArrayVec;
 
 /// Shortest parallel work item (polygons, beams or pairs): per-element work is
 /// tens of nanoseconds, so smaller items cost more in scheduling than they
@@ -510,6 +513,40 @@ unsafe fn beam_chunk_avx2(
     beam_chunk::<crate::lanes::F64x4>(inputs, k0, loads, states, broke)
 }
 
+/// The lanes of the contact law for pairs with known crossing edges
+/// ([`contact_loads_lanes`]).
+type ContactLanes = fn(&[LanePair], &ContactLaw2, &Tolerances) -> (u32, [[f64; 4]; 4]);
+
+/// The contact lanes that go with a kernel: none with the scalar one (every
+/// pair by the scalar path, the reference of `shatter bench bend --kernels`).
+fn contact_kernel(kernel: BeamKernel) -> Option<ContactLanes> {
+    match kernel {
+        BeamKernel::Scalar => None,
+        #[cfg(target_arch = "x86_64")]
+        BeamKernel::Avx2 => Some(|pairs, law, tol| {
+            // SAFETY: the kernel is only selected where the CPU has AVX2
+            // (`BeamKernel::available`).
+            unsafe { contact_lanes_avx2(pairs, law, tol) }
+        }),
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => None,
+    }
+}
+
+/// [`contact_loads_lanes`] over four lanes.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn contact_lanes_avx2(
+    pairs: &[LanePair],
+    law: &ContactLaw2,
+    tol: &Tolerances,
+) -> (u32, [[f64; 4]; 4]) {
+    contact_loads_lanes::<crate::lanes::F64x4>(pairs, law, tol)
+}
+
 /// The beams of a bar to be built: the polygons they join, the shared edge's
 /// length, and whether they may break.
 #[derive(Clone, Copy, Debug)]
@@ -557,7 +594,9 @@ pub struct Solid {
     damping_body: Vec<u32>,
     /// Rigid motion of each body (scratch of the step).
     body_motion: Vec<RigidMotion>,
-    /// The implementation of the beam law (same bits whichever runs).
+    /// The implementation of the beam law, and of the contact law of pressed
+    /// pairs (scalar, or the lanes of `contact_lanes` with AVX2): the same
+    /// bits whichever runs.
     // skip: a property of the machine that runs the step, not of the state.
     #[serde(skip, default = "BeamKernel::detect")]
     kernel: BeamKernel,
@@ -961,7 +1000,8 @@ impl Solid {
         self.polygons.mass.is_empty()
     }
 
-    /// The implementation of the beam law the step runs.
+    /// The implementation of the beam law (and of the contact law of pressed
+    /// pairs) the step runs.
     pub fn beam_kernel(&self) -> BeamKernel {
         self.kernel
     }
@@ -1250,6 +1290,7 @@ impl Solid {
         let law = &this.params.contact;
         let tol = &this.params.tolerances;
         let reuse = this.reuse_crossing_edges;
+        let lanes = contact_kernel(this.kernel);
         // Fixed chunks of pairs, each a plain loop with its own scratch.
         let motion = |k: usize| BodyMotion2 {
             centroid: x[k],
@@ -1264,20 +1305,64 @@ impl Solid {
             .zip(c.pair_constants.par_chunks(MIN_PAR_LEN))
             .for_each(|((((loads, hints), edges), pairs), constants)| {
                 let mut scratch = OverlapScratch::new();
-                for ((((load, hint), edges), &(i, j)), constants) in loads
-                    .iter_mut()
-                    .zip(hints)
-                    .zip(edges)
-                    .zip(pairs)
-                    .zip(constants)
-                {
+                // The scalar path of pair k of the chunk.
+                let scalar = |k: usize,
+                              scratch: &mut OverlapScratch,
+                              load: &mut PairLoad,
+                              hint: &mut u8,
+                              edges: &mut CrossingEdges| {
+                    let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
+                    let (a, b) = (world.bounded(i), world.bounded(j));
+                    let line = contact_line_cached(scratch, a, b, x[i], x[j], tol, edges);
+                    (*hint, *load) = line.map_or((0, PairLoad::default()), |line| {
+                        let l = contact_loads_of(&line, &motion(i), &motion(j), law, &constants[k]);
+                        let load = PairLoad {
+                            force_i: l.force,
+                            torque: [l.torque_i, l.torque_j],
+                        };
+                        (OVERLAPPING, load)
+                    });
+                };
+                // Pairs whose overlap the crossing edges likely give, for the
+                // lanes (`contact_lanes`); the lanes that fail go to the
+                // scalar path, which decides them by the same checks.
+                let mut batch: ArrayVec<LanePair, 4> = ArrayVec::new();
+                let mut batch_pairs: ArrayVec<usize, 4> = ArrayVec::new();
+                let flush = |batch: &mut ArrayVec<LanePair, 4>,
+                             batch_pairs: &mut ArrayVec<usize, 4>,
+                             scratch: &mut OverlapScratch,
+                             loads: &mut [PairLoad],
+                             hints: &mut [u8],
+                             edges: &mut [CrossingEdges]| {
+                    let Some(kernel) = lanes else { return };
+                    if batch.is_empty() {
+                        return;
+                    }
+                    let (mask, rows) = kernel(batch, law, tol);
+                    for (l, &k) in batch_pairs.iter().enumerate() {
+                        if mask & (1 << l) != 0 {
+                            let r = rows[l];
+                            loads[k] = PairLoad {
+                                force_i: DVec2::new(r[0], r[1]),
+                                torque: [r[2], r[3]],
+                            };
+                            hints[k] = OVERLAPPING;
+                        } else {
+                            scalar(k, scratch, &mut loads[k], &mut hints[k], &mut edges[k]);
+                        }
+                    }
+                    batch.clear();
+                    batch_pairs.clear();
+                };
+                for (k, &(i, j)) in pairs.iter().enumerate() {
                     let (i, j) = (i as usize, j as usize);
+                    let hint = &mut hints[k];
                     // Bounding circles apart (with a slack far above
                     // round-off): the polygons are, too.
                     let reach = (radius[i] + radius[j]) * (1.0 + 1e-9);
                     if x[i].distance_squared(x[j]) > reach * reach {
                         if *hint == OVERLAPPING {
-                            (*hint, *load) = (0, PairLoad::default());
+                            (*hint, loads[k]) = (0, PairLoad::default());
                         }
                         continue;
                     }
@@ -1296,19 +1381,45 @@ impl Solid {
                         }
                     }
                     if !reuse {
-                        *edges = CrossingEdges::UNKNOWN;
+                        edges[k] = CrossingEdges::UNKNOWN;
                     }
-                    let (a, b) = (world.bounded(i), world.bounded(j));
-                    let line = contact_line_cached(&mut scratch, a, b, x[i], x[j], tol, edges);
-                    (*hint, *load) = line.map_or((0, PairLoad::default()), |line| {
-                        let l = contact_loads_of(&line, &motion(i), &motion(j), law, constants);
-                        let load = PairLoad {
-                            force_i: l.force,
-                            torque: [l.torque_i, l.torque_j],
+                    if lanes.is_some() {
+                        let (a, b) = (world.bounded(i), world.bounded(j));
+                        let pair = LanePair {
+                            polygon_i: a.vertices,
+                            polygon_j: b.vertices,
+                            edges: edges[k],
+                            scale: pair_scale(a.bounds, b.bounds),
+                            motion_i: motion(i),
+                            motion_j: motion(j),
+                            constants: constants[k],
                         };
-                        (OVERLAPPING, load)
-                    });
+                        if pair.fits() {
+                            batch.push(pair);
+                            batch_pairs.push(k);
+                            if batch.is_full() {
+                                flush(
+                                    &mut batch,
+                                    &mut batch_pairs,
+                                    &mut scratch,
+                                    loads,
+                                    hints,
+                                    edges,
+                                );
+                            }
+                            continue;
+                        }
+                    }
+                    scalar(k, &mut scratch, &mut loads[k], hint, &mut edges[k]);
                 }
+                flush(
+                    &mut batch,
+                    &mut batch_pairs,
+                    &mut scratch,
+                    loads,
+                    hints,
+                    edges,
+                );
             });
         let plate_law = &this.params.plate_contact;
         c.plate_load

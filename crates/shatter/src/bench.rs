@@ -85,8 +85,9 @@ pub struct BenchArgs {
     /// (one file per thread count: `NAME.t<threads>.csv`).
     #[arg(long)]
     pub stages: Option<PathBuf>,
-    /// Implementations of the beam law to time, comma-separated: scalar,
-    /// avx2, or auto (the widest this CPU runs). They give the same bits.
+    /// Implementations of the beam law (bend: and of the contact law of
+    /// pressed pairs) to time, comma-separated: scalar, avx2, or auto (the
+    /// widest this CPU runs). They give the same bits.
     /// Several are timed in one run, switching every `--alternate-every`
     /// steps; the first is the baseline of the "vs the first kernel" column.
     #[arg(long, value_delimiter = ',', default_value = "auto")]
@@ -510,7 +511,7 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             let blocks = REFERENCE_BLOCKS.min(steps.max(1));
             let mut k = 0;
             // Per kernel: seconds, beam-stage seconds, steps.
-            let mut per_kernel = vec![(0.0, 0.0, 0u64); kernel_list.len()];
+            let mut per_kernel = vec![(0.0, 0.0, 0.0, 0u64); kernel_list.len()];
             for block in 0..blocks {
                 let block_steps = steps * (block + 1) / blocks - steps * block / blocks;
                 if let Some(reference) = &mut reference {
@@ -526,12 +527,15 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
                     // --alternate-every steps.
                     let which = ((k / args.alternate_every) as usize) % kernel_list.len();
                     bend.solid.set_beam_kernel(kernel_list[which]);
-                    let (step_start, beams_before) = (Instant::now(), bend.solid.timers.beams);
+                    let timers = &bend.solid.timers;
+                    let (step_start, beams_before, contacts_before) =
+                        (Instant::now(), timers.beams, timers.contacts);
                     bend.step().map_err(|e| Failure::run(e.to_string()))?;
                     let slot = &mut per_kernel[which];
                     slot.0 += step_start.elapsed().as_secs_f64();
                     slot.1 += bend.solid.timers.beams - beams_before;
-                    slot.2 += 1;
+                    slot.2 += bend.solid.timers.contacts - contacts_before;
+                    slot.3 += 1;
                     k += 1;
                     if k % (steps.max(1) / samples).max(1) == 0 {
                         // Ten scans of the lists per window: negligible.
@@ -610,25 +614,31 @@ fn bend(args: &BenchArgs) -> Result<(), Failure> {
             .collect();
         println!("  per step: {}", stage_text.join(", "));
         if kernel_list.len() > 1 {
-            let first = per_kernel[0].0 / per_kernel[0].2.max(1) as f64;
-            for (kernel, &(secs, beam_secs, count)) in kernel_list.iter().zip(&per_kernel) {
+            let first = per_kernel[0].0 / per_kernel[0].3.max(1) as f64;
+            for (kernel, &(secs, beam_secs, contact_secs, count)) in
+                kernel_list.iter().zip(&per_kernel)
+            {
                 let count = count.max(1) as f64;
-                let (per, beam_per) = (secs / count, beam_secs / count);
+                let (per, beam_per, contact_per) =
+                    (secs / count, beam_secs / count, contact_secs / count);
                 println!(
-                    "  kernel = {}: {:.3} ms/step, beam stage {:.3} ms ({:.1} ns per beam), vs the first kernel = {:.2}x ({} steps, alternating every {})",
+                    "  kernel = {}: {:.3} ms/step, beam stage {:.3} ms ({:.1} ns per beam), contact stage {:.3} ms ({:.1} ns per overlapping pair), vs the first kernel = {:.2}x ({} steps, alternating every {})",
                     kernel.name(),
                     per * 1e3,
                     beam_per * 1e3,
                     beam_per * 1e9 / beams.max(1) as f64,
+                    contact_per * 1e3,
+                    contact_per * 1e9 / overlaps.0.max(1) as f64,
                     first / per,
                     count,
                     args.alternate_every
                 );
                 println!(
-                    "SHATTER_BENCH bench=bend kernel={} threads={threads} ms_per_step={:.4} beam_stage_ms_per_step={:.4} steps={} polygons={n} beams={beams}",
+                    "SHATTER_BENCH bench=bend kernel={} threads={threads} ms_per_step={:.4} beam_stage_ms_per_step={:.4} contact_stage_ms_per_step={:.4} steps={} polygons={n} beams={beams}",
                     kernel.name(),
                     per * 1e3,
                     beam_per * 1e3,
+                    contact_per * 1e3,
                     count
                 );
             }

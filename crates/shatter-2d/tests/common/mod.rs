@@ -1,4 +1,6 @@
-//! Helpers shared by the integration tests of shatter-2d.
+//! Helpers shared by the integration tests of shatter-2d (not every test
+//! file uses every helper).
+#![allow(dead_code)]
 
 use glam::DVec2;
 use proptest::prelude::*;
