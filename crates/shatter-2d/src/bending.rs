@@ -250,14 +250,16 @@ impl Bend {
         };
         // The plates touch the bar by the overlap force alone (docs/model.md
         // §2.5: they "interact with the particles of the bar via the overlap
-        // force"): no damping, no friction.
+        // force"): no damping, and no friction unless
+        // `plates.friction_coefficient` asks for the bar's.
+        let plate_mu = p.friction_coefficient;
         let plate_contact = ContactLaw2 {
             youngs_modulus: p.youngs_modulus,
             thickness: b.thickness,
             normal_damping: 0.0,
-            tangential_damping: 0.0,
-            friction_coefficient: 0.0,
-            friction: false,
+            tangential_damping: if plate_mu > 0.0 { gamma_n } else { 0.0 },
+            friction_coefficient: plate_mu,
+            friction: plate_mu > 0.0,
         };
         let params = StepParams {
             dt: 0.0,

@@ -134,6 +134,10 @@ pub struct PlatesConfig {
     pub support_inset_cells: f64,
     pub youngs_modulus: f64,
     pub velocity: f64,
+    /// Coulomb coefficient of the plates' contact with the bar; 0 (default):
+    /// frictionless plates that only push.
+    #[serde(default)]
+    pub friction_coefficient: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -259,6 +263,7 @@ impl Validate for BendConfig {
         }
         positive(&mut out, "plates.youngs_modulus", p.youngs_modulus);
         positive(&mut out, "plates.velocity", p.velocity);
+        non_negative(&mut out, "plates.friction_coefficient", p.friction_coefficient);
 
         let r = &self.run;
         if !(r.steps_per_period >= 50.0 && r.steps_per_period.is_finite()) {
@@ -327,9 +332,11 @@ mod tests {
         cfg.bar.length_cells = 4;
         cfg.run.steps_per_period = 20.0;
         cfg.contact.restitution = 0.0;
+        cfg.plates.friction_coefficient = -0.1;
         let keys: Vec<String> = cfg.validate().into_iter().map(|i| i.key).collect();
         assert!(keys.contains(&"bar.length_cells".to_string()));
         assert!(keys.contains(&"run.steps_per_period".to_string()));
         assert!(keys.contains(&"contact.restitution".to_string()));
+        assert!(keys.contains(&"plates.friction_coefficient".to_string()));
     }
 }

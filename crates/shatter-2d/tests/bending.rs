@@ -198,6 +198,51 @@ fn a_bar_that_leaves_the_plates_ends_escaped() {
     );
 }
 
+/// The horizontal momentum of a pressed bar that is set sliding sideways
+/// over its supports after `steps` steps of loading, and `steps` steps later.
+fn sliding_momentum(friction_coefficient: f64, steps: usize) -> (f64, f64) {
+    let mut cfg = small_config();
+    cfg.plates.friction_coefficient = friction_coefficient;
+    let mut bend = Bend::new(&cfg).unwrap();
+    for _ in 0..steps {
+        bend.step().unwrap();
+    }
+    assert!(bend.plate_force() > 0.0 && bend.broken == 0);
+    for k in 0..bend.solid.len() {
+        let v = bend.solid.polygons.translation.v[k] + DVec2::new(1.0, 0.0);
+        let w = bend.solid.polygons.rotation.v[k];
+        bend.solid.set_velocity(k, v, w);
+    }
+    let p0 = bend.solid.momentum().x;
+    for _ in 0..steps {
+        bend.step().unwrap();
+    }
+    (p0, bend.solid.momentum().x)
+}
+
+/// Plates without friction (the default) push along their normal only: a
+/// pressed bar set sliding sideways at 1 m/s keeps its horizontal momentum
+/// (to a few per cent: only where a polygon's corner meets a plate's edge is
+/// the normal tilted). With `plates.friction_coefficient` = 0.3 the supports
+/// and the loading plate brake it: Coulomb friction takes a large part of it
+/// in the same 1500 steps (docs/model.md §2.5).
+#[test]
+fn plate_friction_brakes_a_sliding_bar_and_frictionless_plates_do_not() {
+    // Measured: 8.67e-4 -> 8.87e-4 kg m/s without friction (+2 %: a
+    // polygon's corner on a plate's edge gives the normal a horizontal
+    // part), 8.47e-4 -> 3.54e-4 with μ = 0.3 (−58 %).
+    let (p0, p1) = sliding_momentum(0.0, 1500);
+    assert!(
+        (p1 - p0).abs() < 0.05 * p0,
+        "frictionless plates changed the horizontal momentum {p0} -> {p1}"
+    );
+    let (q0, q1) = sliding_momentum(0.3, 1500);
+    assert!(
+        q1 < 0.7 * q0,
+        "plates with friction kept the horizontal momentum {q0} -> {q1}"
+    );
+}
+
 /// Runs to the end; the plate forces of every step and the break events.
 fn run(cfg: &BendConfig) -> (Bend, Vec<f64>, Vec<String>) {
     let mut bend = Bend::new(cfg).unwrap();
