@@ -263,7 +263,11 @@ impl Validate for BendConfig {
         }
         positive(&mut out, "plates.youngs_modulus", p.youngs_modulus);
         positive(&mut out, "plates.velocity", p.velocity);
-        non_negative(&mut out, "plates.friction_coefficient", p.friction_coefficient);
+        non_negative(
+            &mut out,
+            "plates.friction_coefficient",
+            p.friction_coefficient,
+        );
 
         let r = &self.run;
         if !(r.steps_per_period >= 50.0 && r.steps_per_period.is_finite()) {
