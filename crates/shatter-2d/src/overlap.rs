@@ -435,6 +435,42 @@ pub fn contact_geometry_cached(
     tolerances: &Tolerances,
     edges: &mut CrossingEdges,
 ) -> Option<ContactGeometry> {
+    let centre_line = centroid_i - centroid_j;
+    cached_overlap(
+        scratch,
+        polygon_i,
+        polygon_j,
+        centre_line,
+        tolerances,
+        edges,
+        |overlap, x1, x2| {
+            let (area, overlap_centroid) = area_centroid(overlap);
+            (
+                area,
+                line_geometry(area, overlap_centroid, x1, x2, centre_line),
+            )
+        },
+        |g| g,
+    )
+}
+
+/// The body of [`contact_geometry_cached`] and [`contact_line_cached`]: the
+/// overlap from the crossing edges where they hold, read by `fast` (the
+/// overlap's vertices and the crossing points P₁, P₂, giving the area and the
+/// result), else the clip, read by `slow`. `None` for no overlap or one of
+/// area at most `tolerances.min_area` times the pair's scale squared.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn cached_overlap<T>(
+    scratch: &mut OverlapScratch,
+    polygon_i: Bounded<'_>,
+    polygon_j: Bounded<'_>,
+    centre_line: DVec2,
+    tolerances: &Tolerances,
+    edges: &mut CrossingEdges,
+    fast: impl FnOnce(&[DVec2], DVec2, DVec2) -> (f64, T),
+    slow: impl FnOnce(ContactGeometry) -> T,
+) -> Option<T> {
     let scale = pair_scale(polygon_i.bounds, polygon_j.bounds);
     if *edges != CrossingEdges::UNKNOWN
         && let Some((x1, x2)) = scratch.overlap_from_crossings(
@@ -445,27 +481,22 @@ pub fn contact_geometry_cached(
             tolerances,
         )
     {
-        let (area, overlap_centroid) = area_centroid(scratch.buffers[0].vertices());
+        let (area, result) = fast(scratch.buffers[0].vertices(), x1, x2);
         if area <= tolerances.min_area * scale * scale {
             return None;
         }
-        return Some(line_geometry(
-            area,
-            overlap_centroid,
-            x1,
-            x2,
-            centroid_i - centroid_j,
-        ));
+        return Some(result);
     }
     clipped_geometry(
         scratch,
         polygon_i,
         polygon_j,
         scale,
-        centroid_i - centroid_j,
+        centre_line,
         tolerances,
         edges,
     )
+    .map(slow)
 }
 
 /// What the force law reads of an overlap: its area, the point where the
@@ -506,38 +537,29 @@ pub fn contact_line_cached(
     tolerances: &Tolerances,
     edges: &mut CrossingEdges,
 ) -> Option<ContactLine> {
-    let scale = pair_scale(polygon_i.bounds, polygon_j.bounds);
-    if *edges != CrossingEdges::UNKNOWN
-        && let Some((x1, x2)) = scratch.overlap_from_crossings(
-            polygon_i.vertices,
-            polygon_j.vertices,
-            *edges,
-            scale,
-            tolerances,
-        )
-    {
-        // The area's sum as `area_centroid` forms it: the same bits.
-        let area = 0.5 * twice_signed_area(scratch.buffers[0].vertices());
-        if area <= tolerances.min_area * scale * scale {
-            return None;
-        }
-        let (point, normal) = line_point_normal(x1, x2, centroid_i - centroid_j);
-        return Some(ContactLine {
-            area,
-            point,
-            normal,
-        });
-    }
-    clipped_geometry(
+    let centre_line = centroid_i - centroid_j;
+    cached_overlap(
         scratch,
         polygon_i,
         polygon_j,
-        scale,
-        centroid_i - centroid_j,
+        centre_line,
         tolerances,
         edges,
+        |overlap, x1, x2| {
+            // The area's sum as `area_centroid` forms it: the same bits.
+            let area = 0.5 * twice_signed_area(overlap);
+            let (point, normal) = line_point_normal(x1, x2, centre_line);
+            (
+                area,
+                ContactLine {
+                    area,
+                    point,
+                    normal,
+                },
+            )
+        },
+        ContactLine::from,
     )
-    .map(ContactLine::from)
 }
 
 /// The scale of a pair: the smaller bounding-box size of the two (m).
