@@ -398,6 +398,29 @@ fn bend_all_writes_every_table_and_plot() {
     }
 }
 
+/// Runs that did not end with a fracture to measure are left out and named:
+/// `escaped` (the bar left the plates) and `interrupted` (not finished).
+#[test]
+fn escaped_and_interrupted_runs_are_left_out() {
+    let scratch = Scratch::new("bend_left_out");
+    let campaign = scratch.path("c");
+    write_campaign(&campaign);
+    for (point, reason) in [("m2_s1", "escaped"), ("m3_s2", "interrupted")] {
+        let path = campaign.join("points").join(point).join("summary.json");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let changed = text.replace("\"cut_through\"", &format!("\"{reason}\""));
+        assert_ne!(text, changed);
+        std::fs::write(&path, changed).unwrap();
+    }
+    let (code, stdout, stderr) = analyze(&scratch.0, &["bend-force", campaign.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "stdout {stdout}\nstderr {stderr}");
+    assert!(stdout.contains("10 bend runs in 4 group(s)"), "{stdout}");
+    assert!(
+        stdout.contains("m2_s1 (stop `escaped`") && stdout.contains("m3_s2 (stop `interrupted`"),
+        "{stdout}"
+    );
+}
+
 #[test]
 fn bad_inputs_and_options_are_named() {
     let scratch = Scratch::new("bend_bad");

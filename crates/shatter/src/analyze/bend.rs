@@ -366,23 +366,37 @@ fn out_dir(args: &AnalyzeArgs) -> Result<PathBuf, Failure> {
     Ok(out)
 }
 
+/// Why a run that stopped for `stop_reason` is left out of the analyses, or
+/// `None` for a run that ended (by the source's rules, or at `run.max_time`,
+/// which the tables show).
+fn left_out_because(stop_reason: &str) -> Option<&'static str> {
+    match stop_reason {
+        "escaped" => Some("the bar left the plates after the peak, no fracture to measure"),
+        "interrupted" => Some("the run has not finished; `shatter resume` it first"),
+        _ => None,
+    }
+}
+
 /// A1–A6 over `shatter bend` run directories.
 pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
     use Measurement::*;
     let o = options(args)?;
-    let (runs, escaped): (Vec<BendRun>, Vec<BendRun>) = load_bend_runs(&args.inputs)
+    let (runs, left_out): (Vec<BendRun>, Vec<BendRun>) = load_bend_runs(&args.inputs)
         .map_err(fail)?
         .into_iter()
-        .partition(|r| r.stop_reason != "escaped");
-    for r in &escaped {
+        .partition(|r| left_out_because(&r.stop_reason).is_none());
+    for r in &left_out {
         println!(
-            "  left out: {} (stop `escaped`: the bar left the plates after the peak, no fracture to measure)",
-            r.dir.display()
+            "  left out: {} (stop `{}`: {})",
+            r.dir.display(),
+            r.stop_reason,
+            left_out_because(&r.stop_reason).unwrap_or_default()
         );
     }
     if runs.is_empty() {
         return Err(Failure::input(
-            "every bend run of the inputs ended `escaped` (the bar left the plates): nothing to analyse",
+            "every bend run of the inputs ended `escaped` (the bar left the plates) or `interrupted` \
+             (not finished: `shatter resume` it): nothing to analyse",
         ));
     }
     let out = out_dir(args)?;
