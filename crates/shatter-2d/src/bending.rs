@@ -223,7 +223,7 @@ impl Bend {
         let p = &cfg.plates;
         let side = p.side_cells * lp;
         let inset = p.support_inset_cells * lp;
-        let plates = vec![
+        let mut plates = vec![
             Plate::new(&square(DVec2::new(inset, -0.5 * side), side), DVec2::ZERO),
             Plate::new(
                 &square(DVec2::new(length - inset, -0.5 * side), side),
@@ -234,6 +234,11 @@ impl Bend {
                 DVec2::new(0.0, -p.velocity),
             ),
         ];
+        // The supports slide freely under `friction_on_supports = false`:
+        // only the loading plate holds the bar sideways.
+        for support in &mut plates[..2] {
+            support.frictionless = !p.friction_on_supports;
+        }
 
         // Mean polygon mass ρ l_p² t: the nominal contact of the restitution.
         let mean_mass = m.density * lp * lp * b.thickness;
@@ -251,7 +256,8 @@ impl Bend {
         // The plates touch the bar by the overlap force alone (docs/model.md
         // §2.5: they "interact with the particles of the bar via the overlap
         // force"): no damping, and no friction unless
-        // `plates.friction_coefficient` asks for the bar's.
+        // `plates.friction_coefficient` asks for the bar's (on the supports
+        // too unless `plates.friction_on_supports` is false).
         let plate_mu = p.friction_coefficient;
         let plate_contact = ContactLaw2 {
             youngs_modulus: p.youngs_modulus,

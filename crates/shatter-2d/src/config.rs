@@ -138,6 +138,15 @@ pub struct PlatesConfig {
     /// frictionless plates that only push.
     #[serde(default)]
     pub friction_coefficient: f64,
+    /// Whether the supports get that friction too (default), or only the
+    /// loading plate: the bar then rests on rollers and is held sideways at
+    /// one point.
+    #[serde(default = "yes")]
+    pub friction_on_supports: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -227,6 +227,9 @@ pub struct Plate {
     pub radius: f64,
     /// Total force of the polygons on the plate in the last step (N).
     pub force: DVec2,
+    /// This plate touches by the elastic and damping parts of
+    /// [`StepParams::plate_contact`] alone, without its friction.
+    pub frictionless: bool,
     world: ConvexPolygon,
 }
 
@@ -242,6 +245,7 @@ impl Plate {
             velocity,
             position: centre,
             force: DVec2::ZERO,
+            frictionless: false,
             world: outline.clone(),
         }
     }
@@ -1422,6 +1426,12 @@ impl Solid {
                 );
             });
         let plate_law = &this.params.plate_contact;
+        let frictionless_law = ContactLaw2 {
+            tangential_damping: 0.0,
+            friction_coefficient: 0.0,
+            friction: false,
+            ..*plate_law
+        };
         c.plate_load
             .par_iter_mut()
             .zip(c.plate_area.par_iter_mut())
@@ -1441,7 +1451,11 @@ impl Solid {
                     plate.world.vertices(),
                     &this.body(k),
                     &body_plate,
-                    plate_law,
+                    if plate.frictionless {
+                        &frictionless_law
+                    } else {
+                        plate_law
+                    },
                     tol,
                 );
                 (*load, *area) = contact.map_or((PairLoad::default(), 0.0), |(g, l)| {

@@ -200,9 +200,10 @@ fn a_bar_that_leaves_the_plates_ends_escaped() {
 
 /// The horizontal momentum of a pressed bar that is set sliding sideways
 /// over its supports after `steps` steps of loading, and `steps` steps later.
-fn sliding_momentum(friction_coefficient: f64, steps: usize) -> (f64, f64) {
+fn sliding_momentum(friction_coefficient: f64, on_supports: bool, steps: usize) -> (f64, f64) {
     let mut cfg = small_config();
     cfg.plates.friction_coefficient = friction_coefficient;
+    cfg.plates.friction_on_supports = on_supports;
     let mut bend = Bend::new(&cfg).unwrap();
     for _ in 0..steps {
         bend.step().unwrap();
@@ -231,15 +232,24 @@ fn plate_friction_brakes_a_sliding_bar_and_frictionless_plates_do_not() {
     // Measured: 8.67e-4 -> 8.87e-4 kg m/s without friction (+2 %: a
     // polygon's corner on a plate's edge gives the normal a horizontal
     // part), 8.47e-4 -> 3.54e-4 with μ = 0.3 (−58 %).
-    let (p0, p1) = sliding_momentum(0.0, 1500);
+    let (p0, p1) = sliding_momentum(0.0, true, 1500);
     assert!(
         (p1 - p0).abs() < 0.05 * p0,
         "frictionless plates changed the horizontal momentum {p0} -> {p1}"
     );
-    let (q0, q1) = sliding_momentum(0.3, 1500);
+    let (q0, q1) = sliding_momentum(0.3, true, 1500);
     assert!(
         q1 < 0.7 * q0,
         "plates with friction kept the horizontal momentum {q0} -> {q1}"
+    );
+    // Friction on the loading plate alone (`friction_on_supports = false`)
+    // brakes it too, but less: the supports, which carry the same total
+    // normal force as the loading plate, add none. Measured: −19 % against
+    // −58 % with all three.
+    let (r0, r1) = sliding_momentum(0.3, false, 1500);
+    assert!(
+        r1 < 0.9 * r0 && r1 / r0 > q1 / q0 + 0.1,
+        "loading plate alone {r0} -> {r1}, all plates {q0} -> {q1}"
     );
 }
 
