@@ -223,22 +223,6 @@ impl Bend {
         let p = &cfg.plates;
         let side = p.side_cells * lp;
         let inset = p.support_inset_cells * lp;
-        let mut plates = vec![
-            Plate::new(&square(DVec2::new(inset, -0.5 * side), side), DVec2::ZERO),
-            Plate::new(
-                &square(DVec2::new(length - inset, -0.5 * side), side),
-                DVec2::ZERO,
-            ),
-            Plate::new(
-                &square(DVec2::new(mid, depth + 0.5 * side), side),
-                DVec2::new(0.0, -p.velocity),
-            ),
-        ];
-        // The supports slide freely under `friction_on_supports = false`:
-        // only the loading plate holds the bar sideways.
-        for support in &mut plates[..2] {
-            support.frictionless = !p.friction_on_supports;
-        }
 
         // Mean polygon mass ρ l_p² t: the nominal contact of the restitution.
         let mean_mass = m.density * lp * lp * b.thickness;
@@ -256,21 +240,37 @@ impl Bend {
         // The plates touch the bar by the overlap force alone (docs/model.md
         // §2.5: they "interact with the particles of the bar via the overlap
         // force"): no damping, and no friction unless
-        // `plates.friction_coefficient` asks for the bar's (on the supports
-        // too unless `plates.friction_on_supports` is false).
-        let plate_mu = p.friction_coefficient;
-        let plate_contact = ContactLaw2 {
+        // `plates.friction_coefficient` asks for the bar's; the supports slide
+        // freely under `plates.friction_on_supports = false`.
+        let plate_law = |friction: bool| ContactLaw2 {
             youngs_modulus: p.youngs_modulus,
             thickness: b.thickness,
             normal_damping: 0.0,
-            tangential_damping: if plate_mu > 0.0 { gamma_n } else { 0.0 },
-            friction_coefficient: plate_mu,
-            friction: plate_mu > 0.0,
+            tangential_damping: gamma_n,
+            friction_coefficient: p.friction_coefficient,
+            friction: friction && p.friction_coefficient > 0.0,
         };
+        let support = plate_law(p.friction_on_supports);
+        let plates = vec![
+            Plate::new(
+                &square(DVec2::new(inset, -0.5 * side), side),
+                DVec2::ZERO,
+                support,
+            ),
+            Plate::new(
+                &square(DVec2::new(length - inset, -0.5 * side), side),
+                DVec2::ZERO,
+                support,
+            ),
+            Plate::new(
+                &square(DVec2::new(mid, depth + 0.5 * side), side),
+                DVec2::new(0.0, -p.velocity),
+                plate_law(true),
+            ),
+        ];
         let params = StepParams {
             dt: 0.0,
             contact,
-            plate_contact,
             beam_damping: 0.0,
             background_damping: cfg.damping.background_damping,
             background_relative: cfg.damping.background_frame != DampingFrame::Lab,

@@ -227,15 +227,16 @@ pub struct Plate {
     pub radius: f64,
     /// Total force of the polygons on the plate in the last step (N).
     pub force: DVec2,
-    /// This plate touches by the elastic and damping parts of
-    /// [`StepParams::plate_contact`] alone, without its friction.
-    pub frictionless: bool,
+    /// Law of this plate's overlaps with the polygons (the plates' Young's
+    /// modulus, and their friction if any).
+    pub contact: ContactLaw2,
     world: ConvexPolygon,
 }
 
 impl Plate {
-    /// A plate of lab-frame outline `outline` moving at `velocity`.
-    pub fn new(outline: &ConvexPolygon, velocity: DVec2) -> Plate {
+    /// A plate of lab-frame outline `outline` moving at `velocity`, touching
+    /// the polygons by the law `contact`.
+    pub fn new(outline: &ConvexPolygon, velocity: DVec2, contact: ContactLaw2) -> Plate {
         let (centre, shape) = outline.centred();
         Plate {
             radius: shape.radius_about(DVec2::ZERO),
@@ -245,7 +246,7 @@ impl Plate {
             velocity,
             position: centre,
             force: DVec2::ZERO,
-            frictionless: false,
+            contact,
             world: outline.clone(),
         }
     }
@@ -262,8 +263,6 @@ pub struct StepParams {
     pub dt: f64,
     /// Law of the polygon–polygon overlaps.
     pub contact: ContactLaw2,
-    /// Law of the polygon–plate overlaps (the plates' Young's modulus).
-    pub plate_contact: ContactLaw2,
     /// η (s) of the stiffness-proportional beam damping ([`beam_damping_loads`]).
     pub beam_damping: f64,
     /// γ_b (1/s) of the background damping, on the motion relative to the
@@ -1425,13 +1424,6 @@ impl Solid {
                     edges,
                 );
             });
-        let plate_law = &this.params.plate_contact;
-        let frictionless_law = ContactLaw2 {
-            tangential_damping: 0.0,
-            friction_coefficient: 0.0,
-            friction: false,
-            ..*plate_law
-        };
         c.plate_load
             .par_iter_mut()
             .zip(c.plate_area.par_iter_mut())
@@ -1451,11 +1443,7 @@ impl Solid {
                     plate.world.vertices(),
                     &this.body(k),
                     &body_plate,
-                    if plate.frictionless {
-                        &frictionless_law
-                    } else {
-                        plate_law
-                    },
+                    &plate.contact,
                     tol,
                 );
                 (*load, *area) = contact.map_or((PairLoad::default(), 0.0), |(g, l)| {

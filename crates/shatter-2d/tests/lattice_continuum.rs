@@ -514,7 +514,7 @@ fn plate_contacts(bend: &Bend, q: usize) -> Vec<(DVec2, DVec2)> {
                 plate.outline().vertices(),
                 &body,
                 &body_plate,
-                &solid.params.plate_contact,
+                &plate.contact,
                 &solid.params.tolerances,
             )
             .map(|(g, l)| (g.point, -l.force))
