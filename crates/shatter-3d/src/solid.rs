@@ -169,6 +169,10 @@ struct Contacts {
     /// The beam of each pair if an intact one joins it (or one broke since the
     /// last rebuild), else [`NO_BEAM`].
     beam: Vec<u32>,
+    /// Whether an intact beam joins each pair in this step (written by the
+    /// contact stage). A bonded pair's `loads` are neither written nor read:
+    /// they count as zero in every sum (see [`Solid::contact_loads`]).
+    bonded: Vec<bool>,
     loads: Vec<ContactLoads>,
     adjacency_start: Vec<u32>,
     adjacency: Vec<u32>,
@@ -336,6 +340,19 @@ fn chunked_sum_indexed(n: usize, scratch: &mut Vec<f64>, f: impl Fn(usize) -> f6
         *s = (c * SUM_CHUNK..((c + 1) * SUM_CHUNK).min(n)).map(&f).sum();
     });
     scratch.iter().sum()
+}
+
+/// Sum of `f` over the contact pairs' loads, a bonded pair's counting as +0
+/// (its loads are not stored), with the grouping of [`chunked_sum`] over all
+/// pairs: the same operations as summing stored zeros, so the same bits.
+fn contact_sum(
+    c: &Contacts,
+    scratch: &mut Vec<f64>,
+    f: impl Fn(&ContactLoads) -> f64 + Sync,
+) -> f64 {
+    chunked_sum_indexed(c.loads.len(), scratch, |k| {
+        if c.bonded[k] { 0.0 } else { f(&c.loads[k]) }
+    })
 }
 
 /// CSR adjacency of the indexed `pairs` per particle: entries `k << 1 | side`
@@ -600,6 +617,7 @@ impl Solid {
             contacts: Contacts {
                 list: NeighbourList::new(skin),
                 beam: Vec::new(),
+                bonded: Vec::new(),
                 loads: Vec::new(),
                 adjacency_start: Vec::new(),
                 adjacency: Vec::new(),
@@ -750,6 +768,8 @@ impl Solid {
         }));
         c.loads.clear();
         c.loads.resize(c.list.pairs.len(), ContactLoads::default());
+        c.bonded.clear();
+        c.bonded.resize(c.list.pairs.len(), false);
         if healing {
             // Both lists are sorted: one merge finds each new pair's old clock.
             c.pressed.clear();
@@ -1089,16 +1109,18 @@ impl Solid {
         };
         c.loads
             .par_iter_mut()
+            .zip(c.bonded.par_iter_mut())
             .zip(c.list.pairs.par_iter())
             .zip(c.beam.par_iter())
             .with_min_len(MIN_PAR_LEN)
-            .for_each(|((loads, &(a, b)), &beam)| {
-                // A bonded pair is held by its beam alone (docs/model.md §3.2.1).
-                if beam != NO_BEAM && intact[beam as usize] {
-                    *loads = ContactLoads::default();
-                    return;
+            .for_each(|(((loads, bonded), &(a, b)), &beam)| {
+                // A bonded pair is held by its beam alone (docs/model.md §3.2.1):
+                // its loads are zero. They are not stored: the gather and the
+                // sums skip the pair (exact, see `Solid::gather`).
+                *bonded = beam != NO_BEAM && intact[beam as usize];
+                if !*bonded {
+                    *loads = sphere_sphere(&state(a as usize), &state(b as usize), e_star, &law);
                 }
-                *loads = sphere_sphere(&state(a as usize), &state(b as usize), e_star, &law);
             });
     }
 
@@ -1141,7 +1163,14 @@ impl Solid {
                 let s = c.adjacency_start[i] as usize;
                 let e = c.adjacency_start[i + 1] as usize;
                 for &entry in &c.adjacency[s..e] {
-                    let l = &c.loads[(entry >> 1) as usize];
+                    let k = (entry >> 1) as usize;
+                    // The loads of a bonded pair are +0: leaving them out of
+                    // the sum changes no bit, since a sum started at +0 is
+                    // never −0 and adding +0 to any other value leaves it.
+                    if c.bonded[k] {
+                        continue;
+                    }
+                    let l = &c.loads[k];
                     if entry & 1 == 0 {
                         f += l.force;
                         m += l.torque_i;
@@ -1183,7 +1212,7 @@ impl Solid {
             p.force[i] = DVec3::ZERO;
             p.torque[i] = DVec3::ZERO;
         }
-        let diss_contacts = chunked_sum(&c.loads, &mut self.sum_scratch, |l| l.dissipation);
+        let diss_contacts = contact_sum(c, &mut self.sum_scratch, |l| l.dissipation);
         let diss_plate = chunked_sum(&p.plate_dissipation, &mut self.sum_scratch, |d| *d);
         self.dissipated += (diss_contacts + diss_plate) * self.params.dt;
     }
@@ -1236,7 +1265,7 @@ impl Solid {
         let beams = chunked_sum_indexed(b.len(), &mut self.sum_scratch, |k| {
             if intact[k] { state[k].energy } else { 0.0 }
         });
-        let contacts = chunked_sum(&self.contacts.loads, &mut self.sum_scratch, |l| l.energy);
+        let contacts = contact_sum(&self.contacts, &mut self.sum_scratch, |l| l.energy);
         let plate = chunked_sum(&self.particles.plate_energy, &mut self.sum_scratch, |e| *e);
         beams + contacts + plate
     }
