@@ -29,6 +29,8 @@ const MIN_PAR_LEN: usize = 2048;
 const SUM_CHUNK: usize = 4096;
 /// Marks a neighbour pair that no beam joins.
 const NO_BEAM: u32 = u32::MAX;
+/// Marks a neighbour pair without contact loads (an intact beam joins it).
+const NO_SLOT: u32 = u32::MAX;
 /// Beams per parallel task of the SIMD load loop (a multiple of every lane count).
 const BEAM_CHUNK: usize = 512;
 
@@ -137,6 +139,19 @@ impl Beams {
     pub fn broken(&self) -> usize {
         self.broken_count
     }
+
+    /// Room for `additional` more beams in every per-beam array, and no more.
+    fn reserve_exact(&mut self, additional: usize) {
+        self.ends.reserve_exact(additional);
+        self.rest.reserve_exact(additional);
+        self.stiffness.reserve_exact(additional);
+        self.strain_threshold.reserve_exact(additional);
+        self.theta_threshold.reserve_exact(additional);
+        self.intact.reserve_exact(additional);
+        self.state.reserve_exact(additional);
+        self.out.reserve_exact(additional);
+        self.broke.reserve_exact(additional);
+    }
 }
 
 /// The plate: a rigid plane with its contact law.
@@ -169,10 +184,16 @@ struct Contacts {
     /// The beam of each pair if an intact one joins it (or one broke since the
     /// last rebuild), else [`NO_BEAM`].
     beam: Vec<u32>,
-    /// Whether an intact beam joins each pair in this step (written by the
-    /// contact stage). A bonded pair's `loads` are neither written nor read:
-    /// they count as zero in every sum (see [`Solid::contact_loads`]).
-    bonded: Vec<bool>,
+    /// Per pair, its slot in `loads`, or [`NO_SLOT`] for a pair that an intact
+    /// beam joins: such a pair's loads are zero (the beam alone holds it), so
+    /// they are neither stored nor read, and count as zero in every sum. The
+    /// rebuild gives a slot to every other pair, in pair order; a pair whose
+    /// beam breaks gets one at the end when it breaks ([`Solid::collect_breaks`]);
+    /// a pair joined by healing keeps its slot and has zero loads there.
+    slot: Vec<u32>,
+    /// The pair of each slot.
+    slot_pair: Vec<u32>,
+    /// The loads of the pairs with a slot.
     loads: Vec<ContactLoads>,
     adjacency_start: Vec<u32>,
     adjacency: Vec<u32>,
@@ -285,6 +306,26 @@ pub struct Solid {
     kernel: BeamKernel,
 }
 
+/// Heap bytes of a solid's state by part ([`Solid::memory`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct MemoryUse {
+    /// Per-particle arrays (state, integrator, loads, plate terms).
+    pub particles: usize,
+    /// Per-beam arrays (topology, rest state, stiffness, thresholds, flags,
+    /// deformation, loads, the particles' beam lists).
+    pub beams: usize,
+    /// The contact candidates: the neighbour list, the pairs' beams and
+    /// slots, the loads of the pairs with a slot, the particles' pair
+    /// lists, the healing clocks.
+    pub contacts: usize,
+}
+
+impl MemoryUse {
+    pub fn total(&self) -> usize {
+        self.particles + self.beams + self.contacts
+    }
+}
+
 /// Wall time per stage of [`Solid::step`] (s), for `summary.json` and benchmarks.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct StageTimers {
@@ -342,16 +383,18 @@ fn chunked_sum_indexed(n: usize, scratch: &mut Vec<f64>, f: impl Fn(usize) -> f6
     scratch.iter().sum()
 }
 
-/// Sum of `f` over the contact pairs' loads, a bonded pair's counting as +0
-/// (its loads are not stored), with the grouping of [`chunked_sum`] over all
-/// pairs: the same operations as summing stored zeros, so the same bits.
+/// Sum of `f` over the contact pairs' loads in pair order, a pair without a
+/// slot counting as +0 (its loads are zero and not stored), with the grouping
+/// of [`chunked_sum`] over all pairs: the same operations as summing stored
+/// zeros, so the same bits.
 fn contact_sum(
     c: &Contacts,
     scratch: &mut Vec<f64>,
     f: impl Fn(&ContactLoads) -> f64 + Sync,
 ) -> f64 {
-    chunked_sum_indexed(c.loads.len(), scratch, |k| {
-        if c.bonded[k] { 0.0 } else { f(&c.loads[k]) }
+    chunked_sum_indexed(c.slot.len(), scratch, |k| match c.slot[k] {
+        NO_SLOT => 0.0,
+        s => f(&c.loads[s as usize]),
     })
 }
 
@@ -617,7 +660,8 @@ impl Solid {
             contacts: Contacts {
                 list: NeighbourList::new(skin),
                 beam: Vec::new(),
-                bonded: Vec::new(),
+                slot: Vec::new(),
+                slot_pair: Vec::new(),
                 loads: Vec::new(),
                 adjacency_start: Vec::new(),
                 adjacency: Vec::new(),
@@ -640,6 +684,9 @@ impl Solid {
             reaction: Vec::new(),
             kernel: BeamKernel::detect(),
         };
+        // Exact capacities: grown one beam at a time, the arrays would hold
+        // up to twice the memory they need.
+        solid.beams.reserve_exact(beams.len());
         for b in beams {
             solid.push_beam(b);
         }
@@ -766,10 +813,19 @@ impl Solid {
                 })
                 .unwrap_or(NO_BEAM)
         }));
+        // Slots, in pair order, for the pairs that no intact beam joins.
+        c.slot.clear();
+        c.slot_pair.clear();
+        for (k, &beam) in c.beam.iter().enumerate() {
+            if beam != NO_BEAM && beams.intact[beam as usize] {
+                c.slot.push(NO_SLOT);
+            } else {
+                c.slot.push(c.slot_pair.len() as u32);
+                c.slot_pair.push(k as u32);
+            }
+        }
         c.loads.clear();
-        c.loads.resize(c.list.pairs.len(), ContactLoads::default());
-        c.bonded.clear();
-        c.bonded.resize(c.list.pairs.len(), false);
+        c.loads.resize(c.slot_pair.len(), ContactLoads::default());
         if healing {
             // Both lists are sorted: one merge finds each new pair's old clock.
             c.pressed.clear();
@@ -848,6 +904,55 @@ impl Solid {
         &self.reaction
     }
 
+    /// The heap bytes of the state, by part: the capacity of every array
+    /// (`BENCHMARKS.md`, "Memory per particle and per beam").
+    pub fn memory(&self) -> MemoryUse {
+        use shatter_core::heap_bytes as b;
+        let p = &self.particles;
+        let particles = b(&p.radius)
+            + b(&p.mass)
+            + b(&p.inertia)
+            + p.translation.heap_bytes()
+            + p.rotation.heap_bytes()
+            + b(&p.orientation)
+            + b(&p.rotation_predicted)
+            + b(&p.force)
+            + b(&p.torque)
+            + b(&p.plate_force)
+            + b(&p.plate_energy)
+            + b(&p.plate_dissipation)
+            + b(&self.reaction)
+            + b(&self.prescribed);
+        let m = &self.beams;
+        let beams = b(&m.ends)
+            + b(&m.rest)
+            + b(&m.stiffness)
+            + b(&m.strain_threshold)
+            + b(&m.theta_threshold)
+            + b(&m.intact)
+            + b(&m.state)
+            + b(&m.out)
+            + b(&m.broke)
+            + b(&m.adjacency_start)
+            + b(&m.adjacency);
+        let c = &self.contacts;
+        let contacts = c.list.heap_bytes()
+            + b(&c.beam)
+            + b(&c.slot)
+            + b(&c.slot_pair)
+            + b(&c.loads)
+            + b(&c.adjacency_start)
+            + b(&c.adjacency)
+            + b(&c.pressed)
+            + b(&c.previous_pairs)
+            + b(&c.previous_pressed);
+        MemoryUse {
+            particles,
+            beams,
+            contacts,
+        }
+    }
+
     /// Candidate contact pairs (within r_i + r_j + skin), bonded ones included.
     pub fn contact_pairs(&self) -> usize {
         self.contacts.list.pairs.len()
@@ -919,16 +1024,22 @@ impl Solid {
         let c = &mut self.contacts;
         let x = &self.particles.translation.x;
         let intact = &self.beams.intact;
+        let loads = &c.loads;
         c.pressed
             .par_iter_mut()
             .zip(c.list.pairs.par_iter())
-            .zip(c.loads.par_iter())
+            .zip(c.slot.par_iter())
             .zip(c.beam.par_iter())
             .with_min_len(MIN_PAR_LEN)
-            .for_each(|(((clock, &(a, b)), loads), &beam)| {
+            .for_each(|(((clock, &(a, b)), &slot), &beam)| {
+                // A pair that no intact beam joins has a slot.
                 let bonded = beam != NO_BEAM && intact[beam as usize];
                 // The force on a points from b to a when it pushes them apart.
-                let pressed = !bonded && loads.force.dot(x[a as usize] - x[b as usize]) > 0.0;
+                let pressed = !bonded
+                    && loads[slot as usize]
+                        .force
+                        .dot(x[a as usize] - x[b as usize])
+                        > 0.0;
                 *clock = if pressed { clock.saturating_add(1) } else { 0 };
             });
     }
@@ -1067,6 +1178,15 @@ impl Solid {
             b.intact[k] = false;
             b.broken_count += 1;
             let [i, j] = b.ends[k];
+            // The pair, if it is a contact candidate, gets contact loads now.
+            let c = &mut self.contacts;
+            if let Ok(pair) = c.list.pairs.binary_search(&(i.min(j), i.max(j)))
+                && c.slot[pair] == NO_SLOT
+            {
+                c.slot[pair] = c.slot_pair.len() as u32;
+                c.slot_pair.push(pair as u32);
+                c.loads.push(ContactLoads::default());
+            }
             let s = b.state[k];
             let mid = 0.5 * (x[i as usize] + x[j as usize]);
             let theta = s.theta_i.max(s.theta_j);
@@ -1107,20 +1227,21 @@ impl Solid {
             radius: p.radius[i],
             mass: p.mass[i],
         };
+        let (pairs, beams) = (&c.list.pairs, &c.beam);
         c.loads
             .par_iter_mut()
-            .zip(c.bonded.par_iter_mut())
-            .zip(c.list.pairs.par_iter())
-            .zip(c.beam.par_iter())
+            .zip(c.slot_pair.par_iter())
             .with_min_len(MIN_PAR_LEN)
-            .for_each(|(((loads, bonded), &(a, b)), &beam)| {
-                // A bonded pair is held by its beam alone (docs/model.md §3.2.1):
-                // its loads are zero. They are not stored: the gather and the
-                // sums skip the pair (exact, see `Solid::gather`).
-                *bonded = beam != NO_BEAM && intact[beam as usize];
-                if !*bonded {
-                    *loads = sphere_sphere(&state(a as usize), &state(b as usize), e_star, &law);
-                }
+            .for_each(|(loads, &k)| {
+                let (a, b) = pairs[k as usize];
+                let beam = beams[k as usize];
+                // A bonded pair is held by its beam alone (docs/model.md §3.2.1).
+                // Only a pair joined by healing since the rebuild gets here.
+                *loads = if beam != NO_BEAM && intact[beam as usize] {
+                    ContactLoads::default()
+                } else {
+                    sphere_sphere(&state(a as usize), &state(b as usize), e_star, &law)
+                };
             });
     }
 
@@ -1163,14 +1284,14 @@ impl Solid {
                 let s = c.adjacency_start[i] as usize;
                 let e = c.adjacency_start[i + 1] as usize;
                 for &entry in &c.adjacency[s..e] {
-                    let k = (entry >> 1) as usize;
-                    // The loads of a bonded pair are +0: leaving them out of
+                    // A pair without a slot has loads +0: leaving them out of
                     // the sum changes no bit, since a sum started at +0 is
                     // never −0 and adding +0 to any other value leaves it.
-                    if c.bonded[k] {
+                    let slot = c.slot[(entry >> 1) as usize];
+                    if slot == NO_SLOT {
                         continue;
                     }
-                    let l = &c.loads[k];
+                    let l = &c.loads[slot as usize];
                     if entry & 1 == 0 {
                         f += l.force;
                         m += l.torque_i;

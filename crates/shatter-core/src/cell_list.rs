@@ -62,6 +62,20 @@ pub struct NeighbourList {
 }
 
 impl NeighbourList {
+    /// Bytes held on the heap (the capacity of its arrays, the binning
+    /// buffers of the last build included).
+    pub fn heap_bytes(&self) -> usize {
+        use crate::heap_bytes as b;
+        b(&self.cell_start)
+            + b(&self.cell_fill)
+            + b(&self.cell_points)
+            + b(&self.point_cell)
+            + b(&self.reference)
+            + self.chunk_pairs.iter().map(b).sum::<usize>()
+            + b(&self.chunk_pairs)
+            + b(&self.pairs)
+    }
+
     /// An empty list with the given skin (m): the margin added to the contact
     /// distance so that the list stays valid while points move up to skin/2.
     ///

@@ -103,6 +103,14 @@ pub struct Dof<V: Vector> {
 }
 
 impl<V: Vector> Dof<V> {
+    /// Bytes held on the heap (the capacity of its arrays).
+    pub fn heap_bytes(&self) -> usize {
+        crate::heap_bytes(&self.x)
+            + crate::heap_bytes(&self.v)
+            + crate::heap_bytes(&self.a)
+            + crate::heap_bytes(&self.higher)
+    }
+
     /// Elements at positions `x` with velocities `v`; accelerations and higher
     /// derivatives zero (set the initial acceleration with
     /// [`init_acceleration`](Self::init_acceleration)).

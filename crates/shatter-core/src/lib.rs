@@ -12,3 +12,8 @@ pub mod math;
 pub mod rng;
 pub mod union_find;
 pub mod validate;
+
+/// Bytes a vector holds on the heap: its capacity times the size of an element.
+pub fn heap_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}

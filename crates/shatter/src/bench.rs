@@ -250,6 +250,7 @@ fn impact(args: &BenchArgs) -> Result<(), Failure> {
                 .stages
                 .as_ref()
                 .map(|_| vec![STAGES_HEADER.to_string()]);
+            let memory_start = (impact.solid.memory(), impact.solid.contact_pairs());
             let mut before = impact.solid.timers;
             let start = Instant::now();
             // Per kernel: wall seconds of its steps, seconds of their beam
@@ -302,6 +303,19 @@ fn impact(args: &BenchArgs) -> Result<(), Failure> {
                 "  stage seconds (warm-up included): {:?}",
                 impact.solid.timers
             );
+            let memory_end = (impact.solid.memory(), impact.solid.contact_pairs());
+            for (when, (m, pairs)) in [("start", memory_start), ("end", memory_end)] {
+                let per = |bytes: usize| bytes as f64 / n as f64;
+                println!(
+                    "  memory at the {when} of the timed steps: {:.0} B per particle (particles {:.0}, beams {:.0}, contacts {:.0}; {:.0} B per beam, {} contact pairs)",
+                    per(m.total()),
+                    per(m.particles),
+                    per(m.beams),
+                    per(m.contacts),
+                    m.beams as f64 / beams as f64,
+                    pairs,
+                );
+            }
             if impact.solid.healed() > 0 {
                 println!(
                     "  healed beams: {} (beams now {})",
