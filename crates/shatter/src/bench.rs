@@ -102,7 +102,7 @@ pub struct BenchArgs {
 }
 
 /// The header of `--stages`: the window's end, then seconds per stage in the window.
-const STAGES_HEADER: &str = "step,time,wall_seconds,predict,neighbours,beams,breaks,contacts,gather,correct,heal,intact_beams,contact_pairs,fragments,damage";
+const STAGES_HEADER: &str = "step,time,wall_seconds,predict,neighbours,beams,breaks,contacts,gather,correct,heal,intact_beams,contact_pairs,fragments,damage,rebuilds";
 
 /// One row of `--stages`: the stage seconds since `before`, and the state now.
 fn stages_row(impact: &shatter_3d::impact::Impact, before: &Timers3, wall: f64) -> String {
@@ -128,6 +128,7 @@ fn stages_row(impact: &shatter_3d::impact::Impact, before: &Timers3, wall: f64) 
             solid.contact_pairs().to_string(),
             impact.fragments().1.len().to_string(),
             format!("{:e}", impact.damage()),
+            solid.rebuilds.to_string(),
         ])
         .collect();
     cells.join(",")
