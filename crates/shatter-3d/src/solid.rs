@@ -905,7 +905,8 @@ impl Solid {
     }
 
     /// The heap bytes of the state, by part: the capacity of every array
-    /// (`BENCHMARKS.md`, "Memory per particle and per beam").
+    /// (`BENCHMARKS.md`, "Contact loads only where there can be contact
+    /// (slots), and memory").
     pub fn memory(&self) -> MemoryUse {
         use shatter_core::heap_bytes as b;
         let p = &self.particles;
