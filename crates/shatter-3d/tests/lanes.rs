@@ -2,12 +2,11 @@
 //! for single beams with small and large deformations, and for whole impact
 //! runs with breaking, whichever kernel the step runs.
 
+mod common;
+
 use glam::{DMat3, DQuat, DVec3};
 use shatter_3d::beam::{BeamRest, BeamStiffness, BendingCoefficients, beam_loads_rotated};
-use shatter_3d::bonds::bond_pairs;
-use shatter_3d::cache::cached_packing;
-use shatter_3d::config::ImpactConfig;
-use shatter_3d::impact::{Impact, packing_params};
+use shatter_3d::impact::Impact;
 use shatter_3d::lanes::{LoadLanes, M3, Real, RestLanes, StiffnessLanes, V3, beam_loads_lanes};
 use shatter_3d::solid::BeamKernel;
 
@@ -176,13 +175,7 @@ fn avx2_lanes_have_the_bits_of_the_scalar_law() {
 
 /// A 2 mm sample (about 330 particles) at 120 m/s: beams break.
 fn impact() -> Impact {
-    let mut cfg = ImpactConfig::default();
-    cfg.sample.radius = 2e-3;
-    cfg.sample.cache_packings = false;
-    cfg.impact.velocity = 120.0;
-    let packing = cached_packing(&packing_params(&cfg), None);
-    let bonds = bond_pairs(&packing, cfg.sample.bond_length_ratio);
-    Impact::new(&cfg, packing, &bonds)
+    common::small_impact(120.0)
 }
 
 #[test]

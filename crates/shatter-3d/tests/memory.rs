@@ -1,20 +1,13 @@
 //! What the state of a solid holds in memory (`Solid::memory`, BENCHMARKS.md
 //! "Contact loads only where there can be contact (slots), and memory").
 
-use shatter_3d::bonds::bond_pairs;
-use shatter_3d::cache::cached_packing;
-use shatter_3d::config::ImpactConfig;
-use shatter_3d::impact::{Impact, packing_params};
+mod common;
+
+use shatter_3d::impact::Impact;
 
 /// A 2 mm sample (about 330 particles) at 250 m/s: beams break.
 fn impact() -> Impact {
-    let mut cfg = ImpactConfig::default();
-    cfg.sample.radius = 2e-3;
-    cfg.sample.cache_packings = false;
-    cfg.impact.velocity = 250.0;
-    let packing = cached_packing(&packing_params(&cfg), None);
-    let bonds = bond_pairs(&packing, cfg.sample.bond_length_ratio);
-    Impact::new(&cfg, packing, &bonds)
+    common::small_impact(250.0)
 }
 
 /// Bytes of one beam in the per-beam arrays: ends 8, rest state 104,
