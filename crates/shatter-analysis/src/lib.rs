@@ -74,6 +74,6 @@ pub use mass_distribution::{
 pub use mean_mass::{Bootstrap, CriticalVelocity, MeanMassRow, critical_velocities, mean_mass};
 pub use order_parameter::{OrderParameterRow, order_parameter};
 pub use plot::{Figure, Panel, Series, save};
-pub use quasi_static::{PhaseRatioRow, PhaseRow, QuasiStaticAnalysis, quasi_static};
+pub use quasi_static::{PhaseRatioRow, PhaseRow, QuasiStaticAnalysis, SOURCE_ENDS, quasi_static};
 pub use table::write_csv;
 pub use total_damage::{TotalDamageFit, TotalDamageRow, fit_total_damage, total_damage};

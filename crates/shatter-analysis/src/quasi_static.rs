@@ -23,8 +23,9 @@ use crate::points::MeanSe;
 /// The tolerance of the 1/v₀ check on the ratio of the mean phases.
 pub const QUASI_STATIC_TOLERANCE: f64 = 0.25;
 
-/// Stop reasons of runs that ended as the source's runs end.
-const SOURCE_ENDS: [&str; 2] = ["cut_through", "relaxed"];
+/// Stop reasons of runs that ended as the source's runs end: the crack cut
+/// the bar through, or the bar relaxed (docs/model.md §2.5, stop rule).
+pub const SOURCE_ENDS: [&str; 2] = ["cut_through", "relaxed"];
 
 /// One (limit, m, v₀) of the check.
 #[derive(Debug, Clone, PartialEq, Serialize)]

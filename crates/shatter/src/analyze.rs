@@ -170,8 +170,13 @@ pub struct AnalyzeArgs {
     pub waiting_after_filter: bool,
     /// Part A: analyse runs that stopped `interrupted` as they stand (t_tot is
     /// their last break so far) instead of leaving them out; they are listed.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "source_ends_only")]
     pub include_interrupted: bool,
+    /// Part A: analyse only the runs that ended by the source's rules (cut
+    /// through or relaxed); runs that reached `run.max_time` are left out and
+    /// listed, as are escaped and interrupted ones.
+    #[arg(long)]
+    pub source_ends_only: bool,
     /// A4: p(l_nucl) counts nucleations while the tip lies within LO,HI of the
     /// bar depth (fractions).
     #[arg(long, value_name = "LO,HI", value_delimiter = ',',

@@ -491,6 +491,41 @@ fn escaped_and_interrupted_runs_are_left_out() {
     assert!(stdout.contains("11 bend runs in 4 group(s)"), "{stdout}");
     assert!(stdout.contains("left out: ") && stdout.contains("m2_s1 (stop `escaped`"));
     assert!(stdout.contains("as it stands: ") && stdout.contains("m3_s2 (stop `interrupted`"));
+    // A run that reached `run.max_time` is analysed by default (the tables
+    // show its end) and left out, named, with --source-ends-only.
+    let path = campaign.join("points/m5_s1/summary.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let changed = text.replace("\"cut_through\"", "\"max_time\"");
+    assert_ne!(text, changed);
+    std::fs::write(&path, changed).unwrap();
+    let (code, stdout, _) = analyze(&scratch.0, &["bend-force", campaign.to_str().unwrap()]);
+    assert_eq!(code, Some(0));
+    assert!(stdout.contains("10 bend runs in 4 group(s)"), "{stdout}");
+    let (code, stdout, stderr) = analyze(
+        &scratch.0,
+        &[
+            "bend-force",
+            campaign.to_str().unwrap(),
+            "--source-ends-only",
+        ],
+    );
+    assert_eq!(code, Some(0), "stdout {stdout}\nstderr {stderr}");
+    assert!(stdout.contains("9 bend runs in 4 group(s)"), "{stdout}");
+    assert!(
+        stdout.contains("m5_s1 (stop `max_time`") && stdout.contains("m2_s1 (stop `escaped`"),
+        "{stdout}"
+    );
+    // the two options contradict each other
+    let (code, _, stderr) = analyze(
+        &scratch.0,
+        &[
+            "bend-force",
+            campaign.to_str().unwrap(),
+            "--source-ends-only",
+            "--include-interrupted",
+        ],
+    );
+    assert_eq!(code, Some(2), "{stderr}");
 }
 
 #[test]

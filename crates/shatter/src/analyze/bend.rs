@@ -8,7 +8,9 @@ use shatter_analysis::bend::{
     StressAnalysis,
 };
 use shatter_analysis::fbm::ExponentOptions;
-use shatter_analysis::{BendOptions, BendRun, FitRow, WaitingTimes, load_bend_runs};
+use shatter_analysis::{
+    BendOptions, BendRun, FitRow, SOURCE_ENDS, WaitingTimes, load_bend_runs,
+};
 
 use super::{AnalyzeArgs, Measurement, Skipped, fail, figure, pm, table};
 use crate::Failure;
@@ -424,15 +426,19 @@ fn out_dir(args: &AnalyzeArgs) -> Result<PathBuf, Failure> {
 
 /// Why a run that stopped for `stop_reason` is left out of the analyses, or
 /// `None` for a run that ended (by the source's rules, or at `run.max_time`,
-/// which the tables show).
-fn left_out_because(stop_reason: &str, include_interrupted: bool) -> Option<&'static str> {
+/// which the tables show, unless `--source-ends-only` asks for the source's
+/// ends alone).
+fn left_out_because(stop_reason: &str, args: &AnalyzeArgs) -> Option<&'static str> {
     match stop_reason {
         "escaped" => Some(
             "the bar left its fixture (no plate touched it, or it slid off a support): no fracture to measure",
         ),
-        "interrupted" if !include_interrupted => Some(
+        "interrupted" if !args.include_interrupted => Some(
             "the run has not finished; `shatter resume` it first, or analyse it as it stands \
              with --include-interrupted",
+        ),
+        _ if args.source_ends_only && !SOURCE_ENDS.contains(&stop_reason) => Some(
+            "not ended by the source's rules (cut through or relaxed), and --source-ends-only asks for those alone",
         ),
         _ => None,
     }
@@ -445,13 +451,13 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), Failure> {
     let (runs, left_out): (Vec<BendRun>, Vec<BendRun>) = load_bend_runs(&args.inputs)
         .map_err(fail)?
         .into_iter()
-        .partition(|r| left_out_because(&r.stop_reason, args.include_interrupted).is_none());
+        .partition(|r| left_out_because(&r.stop_reason, args).is_none());
     for r in &left_out {
         println!(
             "  left out: {} (stop `{}`: {})",
             r.dir.display(),
             r.stop_reason,
-            left_out_because(&r.stop_reason, args.include_interrupted).unwrap_or_default()
+            left_out_because(&r.stop_reason, args).unwrap_or_default()
         );
     }
     for r in runs.iter().filter(|r| r.stop_reason == "interrupted") {
