@@ -8,9 +8,7 @@ use shatter_analysis::bend::{
     StressAnalysis,
 };
 use shatter_analysis::fbm::ExponentOptions;
-use shatter_analysis::{
-    BendOptions, BendRun, FitRow, SOURCE_ENDS, WaitingTimes, load_bend_runs,
-};
+use shatter_analysis::{BendOptions, BendRun, FitRow, SOURCE_ENDS, WaitingTimes, load_bend_runs};
 
 use super::{AnalyzeArgs, Measurement, Skipped, fail, figure, pm, table};
 use crate::Failure;
