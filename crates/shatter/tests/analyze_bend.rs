@@ -458,17 +458,22 @@ fn bend_force_checks_the_phase_after_the_peak_against_the_plate_speed() {
     }
 }
 
+/// Rewrite the `stop_reason` of a campaign point that ended `cut_through`.
+fn set_stop_reason(campaign: &Path, point: &str, reason: &str) {
+    let path = campaign.join("points").join(point).join("summary.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let changed = text.replace("\"cut_through\"", &format!("\"{reason}\""));
+    assert_ne!(text, changed);
+    std::fs::write(&path, changed).unwrap();
+}
+
 #[test]
 fn escaped_and_interrupted_runs_are_left_out() {
     let scratch = Scratch::new("bend_left_out");
     let campaign = scratch.path("c");
     write_campaign(&campaign);
     for (point, reason) in [("m2_s1", "escaped"), ("m3_s2", "interrupted")] {
-        let path = campaign.join("points").join(point).join("summary.json");
-        let text = std::fs::read_to_string(&path).unwrap();
-        let changed = text.replace("\"cut_through\"", &format!("\"{reason}\""));
-        assert_ne!(text, changed);
-        std::fs::write(&path, changed).unwrap();
+        set_stop_reason(&campaign, point, reason);
     }
     let (code, stdout, stderr) = analyze(&scratch.0, &["bend-force", campaign.to_str().unwrap()]);
     assert_eq!(code, Some(0), "stdout {stdout}\nstderr {stderr}");
@@ -493,11 +498,7 @@ fn escaped_and_interrupted_runs_are_left_out() {
     assert!(stdout.contains("as it stands: ") && stdout.contains("m3_s2 (stop `interrupted`"));
     // A run that reached `run.max_time` is analysed by default (the tables
     // show its end) and left out, named, with --source-ends-only.
-    let path = campaign.join("points/m5_s1/summary.json");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let changed = text.replace("\"cut_through\"", "\"max_time\"");
-    assert_ne!(text, changed);
-    std::fs::write(&path, changed).unwrap();
+    set_stop_reason(&campaign, "m5_s1", "max_time");
     let (code, stdout, _) = analyze(&scratch.0, &["bend-force", campaign.to_str().unwrap()]);
     assert_eq!(code, Some(0));
     assert!(stdout.contains("10 bend runs in 4 group(s)"), "{stdout}");
