@@ -9,7 +9,7 @@
 //! stresses at the moment the crack tip first reaches half the depth.
 //!
 //! A run ends as the source's do: when the bar is cut through, or when it has
-//! relaxed (no break while the plate travels `run.relax_travel_cells` cells,
+//! relaxed (no break and no new force maximum while the plate travels `run.relax_travel_cells` cells,
 //! and a kinetic energy below
 //! `run.relax_kinetic_fraction` of the elastic energy at the peak).
 //!
@@ -48,9 +48,10 @@ pub enum BendError {
 pub enum StopReason {
     /// No intact beam crosses the weak interface.
     CutThrough,
-    /// After the peak and at least one break, no beam broke while the plate
-    /// travelled `run.relax_travel_cells` cells and the kinetic energy fell below
-    /// `run.relax_kinetic_fraction` of the elastic energy at the peak.
+    /// After the peak and at least one break, no beam broke and the force did
+    /// not exceed its maximum while the plate travelled `run.relax_travel_cells`
+    /// cells, and the kinetic energy fell below `run.relax_kinetic_fraction` of
+    /// the elastic energy at the peak ([`is_relaxed`]).
     Relaxed,
     /// After the peak and at least one break, the plate force fell below
     /// `run.stop_force_fraction` of the peak (an option, off by default).
@@ -162,6 +163,32 @@ pub struct Bend {
 pub fn damping_rate(restitution: f64, omega0: f64) -> f64 {
     let l = -restitution.ln();
     2.0 * l * omega0 / (std::f64::consts::PI.powi(2) + l * l).sqrt()
+}
+
+/// The source's relaxed state ("a relaxed state is achieved where no beams
+/// break anymore", docs/model.md §2.5): at least one beam has broken, no beam
+/// has broken for `relax_steps` steps, the force maximum (the peak) lies at
+/// least `relax_steps` steps in the past, and the kinetic energy is below
+/// `kinetic_limit` (`run.relax_kinetic_fraction` times the elastic energy at
+/// the peak).
+///
+/// The peak's age matters: a bar whose few weakest beams broke early and that
+/// then loads elastically for a long quiet time has its force maximum *now*,
+/// not behind it, and is not relaxed (until 2026-12-25 such a run could end
+/// `relaxed` while its force still rose, docs/results.md part A).
+pub fn is_relaxed(
+    any_break: bool,
+    step: u64,
+    peak_step: u64,
+    last_break_step: u64,
+    relax_steps: u64,
+    kinetic: f64,
+    kinetic_limit: f64,
+) -> bool {
+    any_break
+        && step >= peak_step + relax_steps
+        && step >= last_break_step + relax_steps
+        && kinetic < kinetic_limit
 }
 
 /// Number of bursts among the steps of the breaks, in ascending order:
@@ -417,10 +444,15 @@ impl Bend {
         let shift = (self.solid.centre_of_mass().x - self.start_centre_x).abs();
         self.max_sideways_shift = self.max_sideways_shift.max(shift);
         let last_break = self.break_steps.last().copied().unwrap_or(0);
-        self.relaxed = self.broken > 0
-            && step > self.peak_step
-            && step - last_break >= self.relax_steps
-            && kinetic < self.relax_kinetic_fraction * self.elastic_energy_at_peak;
+        self.relaxed = is_relaxed(
+            self.broken > 0,
+            step,
+            self.peak_step,
+            last_break,
+            self.relax_steps,
+            kinetic,
+            self.relax_kinetic_fraction * self.elastic_energy_at_peak,
+        );
     }
 
     /// The largest kinetic energy after the peak over the elastic energy at
@@ -518,6 +550,22 @@ impl Bend {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn relaxed_needs_the_peak_behind_and_quiet() {
+        // 2 ms of quiet at dt = 2e-8 s: 100 000 steps.
+        let w = 100_000;
+        // After the fracture peak: peak and last break a window back, little
+        // kinetic energy.
+        assert!(is_relaxed(true, 700_000, 500_000, 590_000, w, 0.01, 0.1));
+        // Point 0023 of the medium stretching campaign: four beams broke at
+        // step 418 000, the force still rose (its maximum is this step's).
+        assert!(!is_relaxed(true, 542_245, 542_227, 418_000, w, 0.01, 0.1));
+        // A break inside the window, no break at all, or too much motion.
+        assert!(!is_relaxed(true, 700_000, 500_000, 650_000, w, 0.01, 0.1));
+        assert!(!is_relaxed(false, 700_000, 500_000, 0, w, 0.01, 0.1));
+        assert!(!is_relaxed(true, 700_000, 500_000, 590_000, w, 0.2, 0.1));
+    }
 
     /// The crack tip is the lowest intact interface beam (docs/experiments.md A4),
     /// whatever the order in which the beams break; the half-height moment is
