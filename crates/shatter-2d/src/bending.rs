@@ -9,8 +9,8 @@
 //! stresses at the moment the crack tip first reaches half the depth.
 //!
 //! A run ends as the source's do: when the bar is cut through, or when it has
-//! relaxed (no break and no new force maximum while the plate travels `run.relax_travel_cells` cells,
-//! and a kinetic energy below
+//! relaxed (no break and no new force maximum while the plate travels
+//! `run.relax_travel_cells` cells, and a kinetic energy below
 //! `run.relax_kinetic_fraction` of the elastic energy at the peak).
 //!
 //! Open: energy bookkeeping of the contact and damping dissipation (the time
@@ -185,10 +185,7 @@ pub fn is_relaxed(
     kinetic: f64,
     kinetic_limit: f64,
 ) -> bool {
-    any_break
-        && step >= peak_step + relax_steps
-        && step >= last_break_step + relax_steps
-        && kinetic < kinetic_limit
+    any_break && step >= peak_step.max(last_break_step) + relax_steps && kinetic < kinetic_limit
 }
 
 /// Number of bursts among the steps of the breaks, in ascending order:
