@@ -72,7 +72,9 @@ use crate::crackling::{
 use crate::error::AnalysisError;
 use crate::fbm::ExponentOptions;
 use crate::heatmap::HeatMap;
-use crate::plot::{Figure, Legend, Panel, Series, fit_legend, short_number, value_error};
+use crate::plot::{
+    Figure, Legend, NOT_DETERMINED, Panel, Series, fit_legend, short_number, value_error,
+};
 use crate::points::{MeanSe, same_value};
 
 /// Settings of the part-A measurements.
@@ -2205,16 +2207,21 @@ pub fn plot_damage(analysis: &DamageAnalysis) -> Figure {
     Figure::single(panel)
 }
 
-/// The parameters of a fit drawn as a curve that its legend reports (with
-/// their errors; they decide whether the curve is drawn as determined).
+/// A fit drawn as a curve: the parameters its legend reports (`shown`, with
+/// their errors) and the other parameters the curve uses (`also`). The curve
+/// is drawn as determined only when every one of them is: a power law whose
+/// exponent is determined but whose cutoff is not is still a guess.
 struct DrawnFit<'a> {
     form: &'a str,
     shown: &'a [&'a str],
+    also: &'a [&'a str],
 }
 
 impl<'a> DrawnFit<'a> {
-    /// Legend text (prefixed by `prefix`) and whether the fit is determined
-    /// ([`fit_legend`]); `None` when a parameter is missing.
+    /// Legend text (prefixed by `prefix`; when the shown parameters are
+    /// determined, it names those of `also` that are not) and whether the whole fit is determined
+    /// ([`fit_legend`], [`is_determined`]); `None` when a parameter is
+    /// missing.
     fn legend(&self, fits: &[&FitRow], prefix: &str) -> Option<(String, bool)> {
         let get = |names: &[&'a str]| -> Option<Vec<(&'a str, f64, f64)>> {
             names
@@ -2222,7 +2229,17 @@ impl<'a> DrawnFit<'a> {
                 .map(|&n| parameter_fit(fits, self.form, n).map(|(v, e)| (n, v, e)))
                 .collect()
         };
-        let (text, determined) = fit_legend(&get(self.shown)?);
+        let (mut text, mut determined) = fit_legend(&get(self.shown)?);
+        let loose: Vec<&str> = get(self.also)?
+            .into_iter()
+            .filter(|&(_, v, e)| !is_determined(v, e))
+            .map(|(n, _, _)| n)
+            .collect();
+        // (an undetermined shown parameter says so already)
+        if determined && !loose.is_empty() {
+            text = format!("{text} ({} {NOT_DETERMINED})", loose.join(", "));
+            determined = false;
+        }
         Some((format!("{prefix}{text}"), determined))
     }
 }
@@ -2325,6 +2342,7 @@ pub fn plot_bursts(runs: &[BendRun], analysis: &BurstAnalysis) -> Figure {
             &DrawnFit {
                 form: STRETCHED_FORM,
                 shown: &["tau"],
+                also: &["a", "b", "delta"],
             },
             &|f, x| stretched(f, STRETCHED_FORM, x),
         ),
@@ -2413,6 +2431,7 @@ pub fn plot_burst_collapse(analysis: &BurstAnalysis) -> Figure {
                 let (label, determined) = DrawnFit {
                     form,
                     shown: &["tau"],
+                    also: &["a", "b", "delta"],
                 }
                 .legend(&fits, "fit of f: ")
                 .unwrap_or_else(|| ("fit of f".into(), false));
@@ -2443,6 +2462,7 @@ pub fn plot_crack(runs: &[BendRun], analysis: &CrackAnalysis) -> Figure {
         &DrawnFit {
             form: TWO_REGIME_FORM,
             shown: &["gamma"],
+            also: &["a", "c", "b"],
         },
         &two,
     );
@@ -2529,6 +2549,7 @@ pub fn plot_profile(runs: &[BendRun], analysis: &ProfileAnalysis) -> Figure {
         let drawn = DrawnFit {
             form: PROFILE_FORM,
             shown: &["rho", "r0"],
+            also: &["a"],
         };
         if let (Some(a), Some(rho), Some(r0), Some((label, determined))) =
             (p("a"), p("rho"), p("r0"), drawn.legend(&fits, ""))
@@ -2593,6 +2614,7 @@ pub fn plot_stress(runs: &[BendRun], analysis: &StressAnalysis) -> Figure {
         let drawn = DrawnFit {
             form: STRESS_FORM,
             shown: &["omega", "r0", "theta"],
+            also: &["a"],
         };
         if let (Some(a), Some(w), Some(r0), Some(t), Some((label, determined))) = (
             p("a"),
@@ -3004,6 +3026,56 @@ mod tests {
         assert!(!is_determined(0.0, 0.0));
         assert!(!is_determined(0.5, f64::NAN));
         assert!(!is_determined(f64::INFINITY, 1.0));
+    }
+
+    /// A stretched fit whose exponent is determined but whose cutoff is not
+    /// is drawn dashed and names the loose parameter (the numbers are those
+    /// of the medium bending campaign's m = 1.5 waiting times,
+    /// docs/results/bend-medium/a3_burst_fits.csv, with b's error raised past b).
+    #[test]
+    fn a_curve_is_determined_only_with_all_its_parameters() {
+        let ctx = FitContext {
+            limit: "bending",
+            weibull_shape: 1.5,
+            quantity: "waiting_time",
+            form: STRETCHED_FORM,
+            points: 12,
+        };
+        let drawn = DrawnFit {
+            form: STRETCHED_FORM,
+            shown: &["tau"],
+            also: &["a", "b", "delta"],
+        };
+        let with_b = |b_err: f64| {
+            vec![
+                ctx.row("a", 0.275, 0.058),
+                ctx.row("tau", 1.065, 0.029),
+                ctx.row("b", 6.3e4, b_err),
+                ctx.row("delta", 3.05, 1.16),
+            ]
+        };
+        let tight = with_b(6.4e3);
+        let (text, determined) = drawn
+            .legend(&tight.iter().collect::<Vec<_>>(), "fit: ")
+            .unwrap();
+        assert!(determined, "{text}");
+        assert_eq!(text, "fit: tau = 1.065 ± 0.029");
+        let loose = with_b(9.0e4);
+        let (text, determined) = drawn
+            .legend(&loose.iter().collect::<Vec<_>>(), "fit: ")
+            .unwrap();
+        assert!(!determined, "{text}");
+        assert_eq!(text, "fit: tau = 1.065 ± 0.029 (b not determined)");
+        // a missing parameter: no curve to draw
+        let missing: Vec<FitRow> = with_b(6.4e3)
+            .into_iter()
+            .filter(|f| f.parameter != "delta")
+            .collect();
+        assert!(
+            drawn
+                .legend(&missing.iter().collect::<Vec<_>>(), "")
+                .is_none()
+        );
     }
 
     #[test]
