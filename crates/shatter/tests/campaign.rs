@@ -3,7 +3,8 @@
 //! collected table has one row per point with its grid values and seed; a
 //! sweep killed mid-way resumes without redoing finished points and ends with
 //! the same results as an uninterrupted one; bad campaign files and a
-//! different campaign in the same directory exit 2 and write nothing.
+//! different campaign in the same directory exit 2 and write nothing; every
+//! campaign file under `campaigns/` passes `--dry-run`.
 
 use std::collections::BTreeMap;
 use std::os::unix::fs::MetadataExt;
@@ -868,6 +869,57 @@ fn a_terminated_sweep_resumes_its_point_from_the_checkpoint() {
         assert!(
             read(&point.join(table)) == read(&direct.join(table)),
             "{table} of the resumed point differs from the direct run"
+        );
+    }
+}
+
+/// Every campaign file the repository ships is one `shatter sweep` accepts:
+/// its keys, values and grid check out (`--dry-run`, which builds and checks
+/// every point's config and writes nothing). A file that a config change left
+/// behind fails here, not on a user's cluster.
+#[test]
+fn every_shipped_campaign_file_checks_out() {
+    let scratch = Scratch::new("shipped");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../campaigns");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(
+        files.len() >= 20,
+        "{} campaign files in {}",
+        files.len(),
+        dir.display()
+    );
+    for file in &files {
+        let out = scratch.path("out");
+        let output = shatter(
+            &scratch.0,
+            &[
+                "sweep",
+                &file.display().to_string(),
+                "--out",
+                &out.display().to_string(),
+                "--dry-run",
+            ],
+        );
+        assert_success(
+            &output,
+            &format!("shatter sweep {} --dry-run", file.display()),
+        );
+        let listing = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            listing.contains("estimated cost: "),
+            "{}: {listing}",
+            file.display()
+        );
+        assert!(
+            !out.exists(),
+            "--dry-run of {} wrote {}",
+            file.display(),
+            out.display()
         );
     }
 }
