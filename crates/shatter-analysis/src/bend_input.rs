@@ -352,6 +352,7 @@ pub(crate) mod fixture {
             loading_plate: 0,
             released_energy: 1e-4,
             max_plate_overlap_over_mean_area: 0.01,
+            warnings: Vec::new(),
             max_sideways_shift_cells: None,
             candidate_rebuilds: 3,
             cost: Cost {

@@ -829,7 +829,13 @@ pub struct BendSummary {
     /// Index of the loading plate among the plates.
     pub loading_plate: u64,
     pub released_energy: f64,
+    /// Largest overlap of a polygon with a plate over the mean polygon area
+    /// l_p² (the source keeps it below 0.2).
     pub max_plate_overlap_over_mean_area: f64,
+    /// Warnings of the run (also printed on the terminal); absent in
+    /// summaries of older builds.
+    #[serde(default)]
+    pub warnings: Vec<String>,
     /// The largest sideways shift |x − x₀| of the bar's centre of mass at
     /// the energy samples, in cells l_p (a bar that slides past the supports'
     /// inset ends `escaped`); absent in summaries of older builds.

@@ -27,6 +27,24 @@ pub const SOURCE: ConfigSource<'static> = ConfigSource {
     presets: &[],
 };
 
+/// Largest plate overlap over the mean polygon area l_p² that a run may reach
+/// without a warning: the source sets the plates' stiffness "high enough to
+/// keep the overlap below 20 % of the average polygon area" (docs/model.md §6
+/// item 14).
+pub const PLATE_OVERLAP_LIMIT: f64 = 0.2;
+
+/// The warning of a run whose largest plate overlap exceeds the limit.
+fn plate_overlap_warning(ratio: f64, cfg: &BendConfig) -> Option<String> {
+    (ratio > PLATE_OVERLAP_LIMIT).then(|| {
+        format!(
+            "the largest plate overlap was {ratio:.3} of the mean polygon area (the source's \
+             limit {PLATE_OVERLAP_LIMIT}): the plates are too soft for this load; raise \
+             plates.youngs_modulus (now {:e} Pa; docs/model.md §6 item 14)",
+            cfg.plates.youngs_modulus
+        )
+    })
+}
+
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
     crate::driver::run::<BendRun>(args)
 }
@@ -290,6 +308,12 @@ impl Experiment for BendRun {
         let dt = bend.dt;
         let t_corr = cfg.output.burst_correlation_steps * dt;
         let transfer = load_transfer_time(cfg);
+        let overlap = bend.solid.max_plate_overlap / (cfg.bar.cell_size * cfg.bar.cell_size);
+        let mut warnings: Vec<String> = Vec::new();
+        if let Some(w) = plate_overlap_warning(overlap, cfg) {
+            eprintln!("warning: {w}");
+            warnings.push(w);
+        }
         Ok(BendSummary {
             provenance: run.provenance("bend", cfg.seed, bend.solid.step, bend.solid.time, dt),
             limit: cfg.breaking.limit.as_str().to_string(),
@@ -325,8 +349,8 @@ impl Experiment for BendRun {
             final_plate_displacement: bend.plate_displacement(),
             loading_plate: LOADING_PLATE as u64,
             released_energy: bend.solid.released,
-            max_plate_overlap_over_mean_area: bend.solid.max_plate_overlap
-                / (cfg.bar.cell_size * cfg.bar.cell_size),
+            max_plate_overlap_over_mean_area: overlap,
+            warnings,
             max_sideways_shift_cells: Some(bend.max_sideways_shift / cfg.bar.cell_size),
             candidate_rebuilds: bend.solid.rebuilds(),
             cost: run.cost(),
@@ -355,6 +379,10 @@ impl Experiment for BendRun {
         println!(
             "  kinetic energy       at most {:.3} of the elastic energy at the peak, after it",
             s.kinetic_ratio_after_peak
+        );
+        println!(
+            "  max plate overlap    {:.3} of the mean polygon area (the limit is {PLATE_OVERLAP_LIMIT})",
+            s.max_plate_overlap_over_mean_area
         );
         println!(
             "  wall time            {:.1} s ({:.0} steps/s)",

@@ -184,6 +184,7 @@ fn write_run(dir: &Path, m: f64, seed: u64) {
         loading_plate: 0,
         released_energy: 1e-3,
         max_plate_overlap_over_mean_area: 0.01,
+        warnings: Vec::new(),
         max_sideways_shift_cells: Some(0.1),
         candidate_rebuilds: 3,
         cost: Cost {

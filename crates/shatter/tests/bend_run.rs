@@ -82,3 +82,41 @@ fn shatter_2d_default() -> String {
     ))
     .unwrap()
 }
+
+/// The source keeps the plate overlap below 20 % of the mean polygon area:
+/// a run past it says so on the terminal and in `summary.json`, with the key
+/// to change; a run within it has no warning.
+#[test]
+fn a_plate_overlap_past_the_limit_warns() {
+    let scratch = Scratch::new("overlap");
+    let summary = |dir: &str, extra: &[&str]| {
+        let out = scratch.path(dir).display().to_string();
+        let mut all = vec!["bend", "--quiet", "--out", &out, "--threads", "1"];
+        all.extend_from_slice(SMALL);
+        all.extend_from_slice(extra);
+        let output = shatter(&scratch.0, &all);
+        assert_eq!(output.status.code(), Some(0), "shatter {all:?} failed");
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(scratch.path(dir).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        (s, String::from_utf8_lossy(&output.stderr).into_owned())
+    };
+    let (stiff, stderr) = summary("stiff", &[]);
+    let ratio = stiff["max_plate_overlap_over_mean_area"].as_f64().unwrap();
+    assert!(ratio > 0.0 && ratio <= 0.2, "{ratio}");
+    assert_eq!(stiff["warnings"], serde_json::json!([]), "{stiff}");
+    assert!(!stderr.contains("warning"), "{stderr}");
+    // plates 300 times softer than the default 3e10 Pa sink into the bar
+    let (soft, stderr) = summary("soft", &["--set", "plates.youngs_modulus=1e8"]);
+    let ratio = soft["max_plate_overlap_over_mean_area"].as_f64().unwrap();
+    assert!(ratio > 0.2, "{ratio}");
+    let warnings = soft["warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 1, "{soft}");
+    let w = warnings[0].as_str().unwrap();
+    assert!(
+        w.contains("plate overlap") && w.contains("plates.youngs_modulus"),
+        "{w}"
+    );
+    assert!(stderr.contains(&format!("warning: {w}")), "{stderr}");
+}
