@@ -2208,9 +2208,11 @@ pub fn plot_damage(analysis: &DamageAnalysis) -> Figure {
 }
 
 /// A fit drawn as a curve: the parameters its legend reports (`shown`, with
-/// their errors) and the other parameters the curve uses (`also`). The curve
-/// is drawn as determined only when every one of them is: a power law whose
-/// exponent is determined but whose cutoff is not is still a guess.
+/// their errors) and the other parameters that set the curve's shape
+/// (`also`). The curve is drawn as determined only when every one of them
+/// is: a power law whose exponent is determined but whose cutoff is not is
+/// still a guess. Amplitudes are left out: their error, strongly correlated
+/// with the exponent's, says little about the curve over the data.
 struct DrawnFit<'a> {
     form: &'a str,
     shown: &'a [&'a str],
@@ -2342,7 +2344,7 @@ pub fn plot_bursts(runs: &[BendRun], analysis: &BurstAnalysis) -> Figure {
             &DrawnFit {
                 form: STRETCHED_FORM,
                 shown: &["tau"],
-                also: &["a", "b", "delta"],
+                also: &["b", "delta"],
             },
             &|f, x| stretched(f, STRETCHED_FORM, x),
         ),
@@ -2431,7 +2433,7 @@ pub fn plot_burst_collapse(analysis: &BurstAnalysis) -> Figure {
                 let (label, determined) = DrawnFit {
                     form,
                     shown: &["tau"],
-                    also: &["a", "b", "delta"],
+                    also: &["b", "delta"],
                 }
                 .legend(&fits, "fit of f: ")
                 .unwrap_or_else(|| ("fit of f".into(), false));
@@ -2462,7 +2464,7 @@ pub fn plot_crack(runs: &[BendRun], analysis: &CrackAnalysis) -> Figure {
         &DrawnFit {
             form: TWO_REGIME_FORM,
             shown: &["gamma"],
-            also: &["a", "c", "b"],
+            also: &["b"],
         },
         &two,
     );
@@ -2549,7 +2551,7 @@ pub fn plot_profile(runs: &[BendRun], analysis: &ProfileAnalysis) -> Figure {
         let drawn = DrawnFit {
             form: PROFILE_FORM,
             shown: &["rho", "r0"],
-            also: &["a"],
+            also: &[],
         };
         if let (Some(a), Some(rho), Some(r0), Some((label, determined))) =
             (p("a"), p("rho"), p("r0"), drawn.legend(&fits, ""))
@@ -2614,7 +2616,7 @@ pub fn plot_stress(runs: &[BendRun], analysis: &StressAnalysis) -> Figure {
         let drawn = DrawnFit {
             form: STRESS_FORM,
             shown: &["omega", "r0", "theta"],
-            also: &["a"],
+            also: &[],
         };
         if let (Some(a), Some(w), Some(r0), Some(t), Some((label, determined))) = (
             p("a"),
@@ -3044,7 +3046,7 @@ mod tests {
         let drawn = DrawnFit {
             form: STRETCHED_FORM,
             shown: &["tau"],
-            also: &["a", "b", "delta"],
+            also: &["b", "delta"],
         };
         let with_b = |b_err: f64| {
             vec![
