@@ -34,7 +34,7 @@ fn bend_dirs(root: &Path, out: &mut Vec<PathBuf>) {
 /// The last data line of a CSV file, split at commas.
 fn last_row(path: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(path).unwrap();
-    let line = text.lines().filter(|l| !l.is_empty()).next_back().unwrap();
+    let line = text.lines().rfind(|l| !l.is_empty()).unwrap();
     line.split(',').map(str::to_owned).collect()
 }
 
