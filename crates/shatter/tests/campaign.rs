@@ -35,12 +35,19 @@ fn assert_success(output: &Output, what: &str) {
     );
 }
 
+/// `shatter sweep CAMPAIGN --out OUT EXTRA…`.
+fn sweep_output(cwd: &Path, campaign: &Path, out: &Path, extra: &[&str]) -> Output {
+    let (campaign, out) = (campaign.display().to_string(), out.display().to_string());
+    let mut args = vec!["sweep", &campaign, "--out", &out];
+    args.extend_from_slice(extra);
+    shatter(cwd, &args)
+}
+
 /// `shatter sweep CAMPAIGN --out OUT --quiet EXTRA…`, which must succeed.
 fn sweep(cwd: &Path, campaign: &Path, out: &Path, extra: &[&str]) {
-    let (campaign, out) = (campaign.display().to_string(), out.display().to_string());
-    let mut args = vec!["sweep", &campaign, "--out", &out, "--quiet"];
+    let mut args = vec!["--quiet"];
     args.extend_from_slice(extra);
-    assert_success(&shatter(cwd, &args), "shatter sweep");
+    assert_success(&sweep_output(cwd, campaign, out, &args), "shatter sweep");
 }
 
 /// `shatter collect OUT`, which must succeed; returns the table.
@@ -508,16 +515,7 @@ fn a_failed_point_is_logged_and_the_others_finish() {
     let file = scratch.path("unstable.toml");
     std::fs::write(&file, text).unwrap();
     let out = scratch.path("unstable");
-    let output = shatter(
-        &scratch.0,
-        &[
-            "sweep",
-            &file.display().to_string(),
-            "--out",
-            &out.display().to_string(),
-            "--quiet",
-        ],
-    );
+    let output = sweep_output(&scratch.0, &file, &out, &["--quiet"]);
     let message = stderr(&output);
     assert_eq!(output.status.code(), Some(1), "stderr {message}");
     assert!(message.contains("0001_d2e-7_s1 failed"), "stderr {message}");
@@ -895,16 +893,7 @@ fn every_shipped_campaign_file_checks_out() {
     );
     for file in &files {
         let out = scratch.path("out");
-        let output = shatter(
-            &scratch.0,
-            &[
-                "sweep",
-                &file.display().to_string(),
-                "--out",
-                &out.display().to_string(),
-                "--dry-run",
-            ],
-        );
+        let output = sweep_output(&scratch.0, file, &out, &["--dry-run"]);
         assert_success(
             &output,
             &format!("shatter sweep {} --dry-run", file.display()),
