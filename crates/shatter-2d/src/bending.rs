@@ -165,6 +165,13 @@ pub fn damping_rate(restitution: f64, omega0: f64) -> f64 {
     2.0 * l * omega0 / (std::f64::consts::PI.powi(2) + l * l).sqrt()
 }
 
+/// The relaxation window in steps: the plate's travel of `travel_cells`
+/// cells of size `cell_size` at `velocity`, travel·l_p/(v₀ Δt), rounded, at
+/// least one step (`run.relax_travel_cells`, docs/model.md §2.5).
+pub fn relax_steps(travel_cells: f64, cell_size: f64, velocity: f64, dt: f64) -> u64 {
+    (travel_cells * cell_size / velocity / dt).round().max(1.0) as u64
+}
+
 /// The source's relaxed state ("a relaxed state is achieved where no beams
 /// break anymore", docs/model.md §2.5): at least one beam has broken, no beam
 /// has broken for `relax_steps` steps, the force maximum (the peak) lies at
@@ -364,9 +371,7 @@ impl Bend {
             omega_max,
             max_time: cfg.run.max_time,
             stop_force_fraction: cfg.run.stop_force_fraction,
-            relax_steps: (cfg.run.relax_travel_cells * lp / p.velocity / dt)
-                .round()
-                .max(1.0) as u64,
+            relax_steps: relax_steps(cfg.run.relax_travel_cells, lp, p.velocity, dt),
             relax_kinetic_fraction: cfg.run.relax_kinetic_fraction,
             elastic_energy_at_peak: 0.0,
             max_kinetic_after_peak: 0.0,

@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-use shatter_2d::bending::is_relaxed;
+use shatter_2d::bending::{is_relaxed, relax_steps};
 
 fn data() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results/data")
@@ -60,11 +60,12 @@ fn committed_bend_runs_ended_by_the_rules() {
                         .unwrap();
                 let key = |t: &str, k: &str| cfg[t][k].as_float().unwrap();
                 let dt = number("dt");
-                let relax_steps = (key("run", "relax_travel_cells") * key("bar", "cell_size")
-                    / key("plates", "velocity")
-                    / dt)
-                    .round()
-                    .max(1.0) as u64;
+                let window = relax_steps(
+                    key("run", "relax_travel_cells"),
+                    key("bar", "cell_size"),
+                    key("plates", "velocity"),
+                    dt,
+                );
                 // breaks.csv: step first; timeseries.csv: the last row is the last step
                 let last_break: u64 = last_row(&dir.join("breaks.csv"))[0].parse().unwrap();
                 let ts = last_row(&dir.join("timeseries.csv"));
@@ -73,9 +74,9 @@ fn committed_bend_runs_ended_by_the_rules() {
                 let limit = key("run", "relax_kinetic_fraction") * number("elastic_energy_at_peak");
                 let peak = s["peak_step"].as_u64().unwrap();
                 assert!(
-                    is_relaxed(true, step, peak, last_break, relax_steps, kinetic, limit),
+                    is_relaxed(true, step, peak, last_break, window, kinetic, limit),
                     "{name}: ended relaxed at step {step} with the peak at {peak}, the last \
-                     break at {last_break}, a window of {relax_steps} steps, KE {kinetic} \
+                     break at {last_break}, a window of {window} steps, KE {kinetic} \
                      against {limit}"
                 );
                 relaxed += 1;
